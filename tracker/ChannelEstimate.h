@@ -57,6 +57,9 @@ struct PathEstimate {
   bool detected = false;
   bool duplicate = false;  ///< its atom lay (almost) in the span of the earlier atoms
   bool ghost = false;      ///< modelling residue of a stronger path (FMompOptions)
+  /// It arrived through the array's back lobe (a planar array sees az and pi - az alike): the
+  /// AoA above was mirrored behind the array plane (BackLobeResolver); the support is not.
+  bool back_lobe = false;
   PathOrigin origin = PathOrigin::kTracked;
   /// The slot it was estimated in: the index of its prior (the previous step's row), so that a
   /// path can be followed across steps.

@@ -9,6 +9,10 @@ namespace canyon::tracker {
 
 bool ChannelTrackerOptions::IsValid(std::string* why) const {
   std::string inner;
+  if (!back_lobe.IsValid(&inner)) {
+    if (why != nullptr) *why = "ChannelTrackerOptions::back_lobe: " + inner;
+    return false;
+  }
   if (!array.IsValid(&inner)) {
     if (why != nullptr) *why = "ChannelTrackerOptions::array: " + inner;
     return false;
@@ -29,7 +33,8 @@ ChannelTracker::ChannelTracker(const ChannelTrackerOptions& options,
       trackers_{ArrayTracker(options.array, radio, bs, layout),
                 ArrayTracker(options.array, radio, bs, layout),
                 ArrayTracker(options.array, radio, bs, layout),
-                ArrayTracker(options.array, radio, bs, layout)} {
+                ArrayTracker(options.array, radio, bs, layout)},
+      layout_(layout) {
   assert(options.IsValid(nullptr));
 }
 
@@ -41,11 +46,14 @@ int ChannelTracker::step(const radio::Measurements& measurements) {
     trackers_[a].step(measurements.arrays[a], measurements.sqrt_tx_power,
                       measurements.noise_variance_w);
   }
+  // Copy-assignment reuses the copies' storage: no allocation once warm.
+  for (int a = 0; a < radio::kNumEgoArrays; ++a) resolved_[a] = trackers_[a].estimate();
+  back_lobe_paths_ = resolveBackLobes(layout_, options_.back_lobe, &resolved_);
   // The array for the later stages: largest estimated detected power (ties: lowest index).
   selected_array_ = -1;
   double best = 0.0;
   for (int a = 0; a < radio::kNumEgoArrays; ++a) {
-    const ArrayChannelEstimate& e = trackers_[a].estimate();
+    const ArrayChannelEstimate& e = resolved_[a];
     if (e.status != FMompStatus::kOk) continue;
     const double power = e.detectedPower();
     if (power > best) {
@@ -83,6 +91,8 @@ ArrayTrackerCounters ChannelTracker::counters() const {
 
 void ChannelTracker::reset() {
   for (ArrayTracker& t : trackers_) t.reset();
+  for (ArrayChannelEstimate& e : resolved_) e = ArrayChannelEstimate{};
+  back_lobe_paths_ = 0;
   selected_array_ = -1;
 }
 

@@ -9,6 +9,7 @@
 #include "channel/radio/RadioOptions.h"
 #include "channel/radio/ReceiveWindow.h"
 #include "tracker/ArrayTracker.h"
+#include "tracker/BackLobeResolver.h"
 #include "tracker/ChannelEstimate.h"
 
 // Channel tracking of the ego's four roof arrays at every step: one ArrayTracker (F-MOMP) per
@@ -20,6 +21,8 @@ namespace canyon::tracker {
 
 struct ChannelTrackerOptions {
   ArrayTrackerOptions array;
+  /// Mirroring of paths received through an array's back lobe (BackLobeResolver.h).
+  BackLobeOptions back_lobe;
   bool parallel = true;  ///< OpenMP across the four arrays
   int num_threads = 0;   ///< threads when parallel, >= 0 (0: the OpenMP default)
 
@@ -37,7 +40,11 @@ class ChannelTracker {
   /// detected path).
   int step(const radio::Measurements& measurements);
 
-  const ArrayChannelEstimate& estimate(int array) const { return trackers_[array].estimate(); }
+  /// The array's estimate with back-lobe images mirrored (tracker(array).estimate() is F-MOMP's
+  /// raw output).
+  const ArrayChannelEstimate& estimate(int array) const { return resolved_[array]; }
+  /// Paths mirrored as back-lobe images at the last step.
+  int backLobePaths() const { return back_lobe_paths_; }
   const ArrayTracker& tracker(int array) const { return trackers_[array]; }
   /// The array of largest estimated detected power at the last step, -1 when none.
   int selectedArray() const { return selected_array_; }
@@ -52,6 +59,9 @@ class ChannelTracker {
  private:
   ChannelTrackerOptions options_;
   std::array<ArrayTracker, radio::kNumEgoArrays> trackers_;
+  std::array<ArrayChannelEstimate, radio::kNumEgoArrays> resolved_;
+  radio::EgoArrayLayout layout_;
+  int back_lobe_paths_ = 0;
   int selected_array_ = -1;
   double last_step_ms_ = 0.0;
 };
