@@ -24,11 +24,21 @@ double angleBetween(const radio::Direction& a, const radio::Direction& b) {
   return std::acos(std::clamp(unit(a).dot(unit(b)), -1.0, 1.0));
 }
 
+/// Horizontal element attenuation at local azimuth az, dB (BackLobeOptions).
+double attenuation_db(const BackLobeOptions& o, double az_rad) {
+  const double x = std::abs(az_rad) / o.element_beamwidth_rad;
+  return std::min(12.0 * x * x, o.element_max_attenuation_db);
+}
+
 }  // namespace
 
 bool BackLobeOptions::IsValid(std::string* why) const {
-  if (!(min_gain_ratio_db >= 0.0 && std::isfinite(min_gain_ratio_db)))
-    return fail(why, "min_gain_ratio_db", min_gain_ratio_db, ">= 0");
+  if (!(element_beamwidth_rad > 0.0 && element_beamwidth_rad <= kPi))
+    return fail(why, "element_beamwidth_rad", element_beamwidth_rad, "(0, pi]");
+  if (!(element_max_attenuation_db > 0.0 && std::isfinite(element_max_attenuation_db)))
+    return fail(why, "element_max_attenuation_db", element_max_attenuation_db, "> 0");
+  if (!(gain_ratio_tolerance_db >= 0.0 && std::isfinite(gain_ratio_tolerance_db)))
+    return fail(why, "gain_ratio_tolerance_db", gain_ratio_tolerance_db, ">= 0");
   if (!(aod_tolerance_rad > 0.0 && aod_tolerance_rad <= kPi / 2.0))
     return fail(why, "aod_tolerance_rad", aod_tolerance_rad, "(0, pi/2]");
   if (!(direction_tolerance_rad > 0.0 && direction_tolerance_rad <= kPi / 2.0))
@@ -71,8 +81,11 @@ int resolveBackLobes(const radio::EgoArrayLayout& layout, const BackLobeOptions&
       const double mirrored = yaw_a + kPi - p.aoa_local.az_rad;
       for (const PathEstimate& q : eb.paths) {
         if (!q.detected) continue;
-        if (std::abs(q.gain) < std::abs(p.gain) * std::pow(10.0, options.min_gain_ratio_db / 20.0))
-          continue;
+        if (!(std::abs(p.gain) > 0.0)) continue;
+        const double ratio_db = 20.0 * std::log10(std::abs(q.gain) / std::abs(p.gain));
+        const double predicted_db = attenuation_db(options, kPi - std::abs(p.aoa_local.az_rad)) -
+                                    attenuation_db(options, q.aoa_local.az_rad);
+        if (ratio_db < std::max(0.0, predicted_db - options.gain_ratio_tolerance_db)) continue;
         if (std::abs(p.delay_rx_s - q.delay_rx_s) > max_delay_diff_s) continue;
         if (angleBetween(p.aod_local, q.aod_local) > options.aod_tolerance_rad) continue;
         const double seen_by_b = yaw_b + q.aoa_local.az_rad;

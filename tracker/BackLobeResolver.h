@@ -18,15 +18,22 @@
 //     differing by at most the baseline between the arrays over v_c,
 //   - whose vehicle-frame arrival direction agrees with a's mirrored direction better than with
 //     a's reported one, within a tolerance for the parallax between the arrays,
-//   - and whose gain is at least min_gain_ratio_db higher;
+//   - and whose gain is higher by about what the element pattern predicts for the two
+//     directions (a front path mistaken for an image would be far less attenuated at a);
 // its AoA is then mirrored (az -> pi - az) and flagged. Estimates and the known mounting yaws
 // only: no truth.
 namespace canyon::tracker {
 
 struct BackLobeOptions {
   bool enabled = true;
-  /// The opposite array's counterpart must be at least this much stronger, dB, >= 0.
-  double min_gain_ratio_db = 3.0;
+  // The ego elements' horizontal pattern (3GPP TR 38.901 Table 7.3-1, a known hardware fact):
+  // A(az) = min(12 (az / beamwidth)^2, max_attenuation) dB below boresight.
+  double element_beamwidth_rad = degToRad(65.0);  ///< 3 dB beamwidth, rad, (0, pi]
+  double element_max_attenuation_db = 30.0;       ///< front-back ratio, dB, > 0
+  /// The opposite array's counterpart must be stronger by at least the pattern's prediction
+  /// A(pi - |az_a|) - A(|az_b|) minus this, dB, >= 0 (a path that really is in front of a is
+  /// not attenuated that much more at a than at b).
+  double gain_ratio_tolerance_db = 5.0;
   /// Largest AoD difference (great-circle) between the two arrays' paths, rad, (0, pi/2]: the
   /// front and back arrays are 5 m apart, 14 deg of parallax seen from 20 m.
   double aod_tolerance_rad = degToRad(15.0);

@@ -83,6 +83,19 @@ TEST(BackLobeResolver, KeepsPathsInFrontAndPathsWithoutAStrongerPartner) {
   EXPECT_EQ(e[kFront].z(0, kZAoaAz), before[kFront].z(0, kZAoaAz));
 }
 
+TEST(BackLobeResolver, APartnerLessStrongThanThePatternPredictsIsNoImage) {
+  // Arrays with their own front-lobe paths (as in exports with per-array directional
+  // antennas): a path at local 30 deg of the front array and a path of the back array that
+  // fits the mirror geometry but is only 10 dB stronger, where the pattern predicts ~27 dB.
+  const radio::EgoArrayLayout layout;
+  std::array<ArrayChannelEstimate, radio::kNumEgoArrays> e;
+  const radio::Direction aod{degToRad(20.0), degToRad(-8.0)};
+  add(&e[kFront], seenBy(kFront, degToRad(150.0), 1e-6, 80e-9, aod));
+  add(&e[kBack], seenBy(kBack, degToRad(150.0), std::pow(10.0, 0.5) * 1e-6, 75e-9, aod));
+  EXPECT_EQ(resolveBackLobes(layout, BackLobeOptions{}, &e), 0);
+  EXPECT_FALSE(e[kFront].paths[0].back_lobe);
+}
+
 TEST(BackLobeResolver, DisabledOrUndetectedChangesNothing) {
   const radio::EgoArrayLayout layout;
   std::array<ArrayChannelEstimate, radio::kNumEgoArrays> e;
