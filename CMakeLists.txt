@@ -13,6 +13,10 @@ option(CANYON_WERROR "Treat compiler warnings as errors (on in CI)" OFF)
 option(CANYON_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
 option(CANYON_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(CANYON_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+# Shared module libraries keep their private dependencies (LibTorch, tinyxml2, zlib) out of the
+# installed package's link interface; static ones work too, with those found again by the
+# package config (docs/library.md).
+option(BUILD_SHARED_LIBS "Build the module libraries as shared libraries" ON)
 
 # Warnings apply to the project's own targets only (third-party headers are SYSTEM).
 add_library(canyon_warnings INTERFACE)
@@ -55,6 +59,23 @@ add_subdirectory(driver_model)
 add_subdirectory(channel)
 add_subdirectory(tracker)
 add_subdirectory(cosim)
+
+# `cmake --install`: the module libraries as the package canyon-cosim (targets canyon::radio,
+# canyon::channel, canyon::tracker, canyon::nets, canyon::driver_model; headers under
+# include/canyon-cosim/), the `cosim` executable and the scenarios (docs/library.md).
+include(CMakePackageConfigHelpers)
+install(EXPORT canyon-cosimTargets NAMESPACE canyon:: DESTINATION ${CANYON_INSTALL_CMAKEDIR})
+set(CANYON_INSTALL_SCENARIODIR ${CANYON_INSTALL_DATADIR}/scenarios)
+configure_package_config_file(cmake/canyon-cosimConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/canyon-cosimConfig.cmake
+  INSTALL_DESTINATION ${CANYON_INSTALL_CMAKEDIR}
+  PATH_VARS CANYON_INSTALL_INCLUDEDIR CANYON_INSTALL_SCENARIODIR)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/canyon-cosimConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/canyon-cosimConfig.cmake
+              ${CMAKE_CURRENT_BINARY_DIR}/canyon-cosimConfigVersion.cmake
+        DESTINATION ${CANYON_INSTALL_CMAKEDIR})
+install(DIRECTORY scenarios/ DESTINATION ${CANYON_INSTALL_SCENARIODIR})
 
 if(CANYON_BUILD_TESTS)
   enable_testing()

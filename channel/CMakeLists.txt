@@ -5,8 +5,10 @@
 #                    Ground truth; the tracker never links or includes it.
 canyon_module_library(canyon_radio
   SOURCES_GLOB ${CMAKE_CURRENT_SOURCE_DIR}/radio/*.cpp
+  HEADERS_GLOB ${CMAKE_CURRENT_SOURCE_DIR}/radio/*.h
   PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX)
 canyon_module_library(canyon_channel
   SOURCES_GLOB ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp
+  HEADERS_GLOB ${CMAKE_CURRENT_SOURCE_DIR}/*.h
   PUBLIC canyon_radio Eigen3::Eigen OpenMP::OpenMP_CXX
   PRIVATE tinyxml2::tinyxml2 ZLIB::ZLIB)

@@ -43,3 +43,6 @@ add_test(NAME tracker_includes_no_ground_truth
          COMMAND ${CMAKE_COMMAND} -DDIR=${CANYON_SOURCE_DIR}/tracker
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/check_tracker_includes.cmake)
 set_tests_properties(tracker_includes_no_ground_truth PROPERTIES LABELS unit)
+
+# The package `cmake --install` makes, used by examples/plugin_loop (label integration).
+add_subdirectory(install)

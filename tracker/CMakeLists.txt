@@ -1,11 +1,15 @@
 # tracker: consumes measurements only. Links the radio part of channel/, never the ray tracer.
 canyon_module_library(canyon_tracker
   SOURCES_GLOB ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp
+  HEADERS_GLOB ${CMAKE_CURRENT_SOURCE_DIR}/*.h
   PUBLIC canyon_radio Eigen3::Eigen OpenMP::OpenMP_CXX)
 
 # tracker/nets: VO-ChAT and VP-ChAT in LibTorch. Torch stays PRIVATE: the public headers of
 # tracker/nets/ are plain C++/Eigen, so only these sources pay for the LibTorch headers.
+# ChatModules.h includes LibTorch: internal, not installed.
 canyon_module_library(canyon_nets
   SOURCES_GLOB ${CMAKE_CURRENT_SOURCE_DIR}/nets/*.cpp
+  HEADERS_GLOB ${CMAKE_CURRENT_SOURCE_DIR}/nets/*.h
+  INTERNAL_HEADERS ${CMAKE_CURRENT_SOURCE_DIR}/nets/ChatModules.h
   PUBLIC canyon_tracker
   PRIVATE ${TORCH_LIBRARIES})
