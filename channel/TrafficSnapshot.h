@@ -13,6 +13,7 @@ namespace canyon::channel {
 struct EgoPose {
   Eigen::Vector2d center_world_m = Eigen::Vector2d::Zero();
   double heading_rad = 0.0;
+  double speed_mps = 0.0;  ///< longitudinal speed (SUMO's, as in ego.csv); for records only
 };
 
 struct VehicleBox {

@@ -15,6 +15,9 @@ constexpr const char* kRouteId = "canyon_route";
 constexpr const char* kEgoRouteId = "canyon_ego_route";
 constexpr const char* kEgoType = "ego";
 constexpr double kLeaderLookAhead_m = 150.0;
+// How long a random lane-change request stays active (SUMO waits for a gap meanwhile) and the
+// vehicle then keeps the new lane [s].
+constexpr double kLaneChangeHold_s = 5.0;
 
 double msSince(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
@@ -47,7 +50,8 @@ const char* toString(RunEnd end) {
 CoSimulation::CoSimulation(const CosimConfig& config, std::unique_ptr<TrafficBackend> backend)
     : config_(config),
       backend_(std::move(backend)),
-      traffic_rng_(streamSeed(config.run.seed, kTrafficStream)) {
+      traffic_rng_(streamSeed(config.run.seed, kTrafficStream)),
+      lane_change_rng_(streamSeed(config.run.seed, kTrafficStream, /*index=*/1)) {
   num_steps_ = static_cast<int>(std::lround(config_.run.duration_s / config_.run.dt_s));
 }
 
@@ -56,7 +60,12 @@ CoSimulation::~CoSimulation() {
 }
 
 void CoSimulation::start() {
-  backend_->start(config_.scenario, config_.run, config_.sumo);
+  SumoOptions sumo = config_.sumo;
+  const TrafficOptions& traffic = config_.traffic;
+  if (config_.sumo.connect.empty() &&
+      (traffic.lane_changes || traffic.lane_change_rate_per_s > 0.0))
+    sumo.lane_change_duration_s = traffic.lane_change_duration_s;
+  backend_->start(config_.scenario, config_.run, sumo);
   lanes_ = backend_->lanes(config_.scenario.edge_id);
   if (config_.ego.lane >= static_cast<int>(lanes_.size()))
     throw std::runtime_error("ego.lane = " + std::to_string(config_.ego.lane) + ": edge '" +
@@ -180,6 +189,26 @@ void CoSimulation::insertInflow(bool ego_lane_too) {
   }
 }
 
+void CoSimulation::requestRandomLaneChanges() {
+  // A Poisson process per background vehicle: P(request in one step) = 1 - exp(-rate * dt);
+  // the target is a neighbouring lane, left or right with equal odds (the other one at the
+  // road's edge). Two draws per vehicle and step whatever happens, in id order: reproducible.
+  const double rate = config_.traffic.lane_change_rate_per_s;
+  if (rate <= 0.0) return;
+  const double p = 1.0 - std::exp(-rate * config_.run.dt_s);
+  const int num_lanes = static_cast<int>(lanes_.size());
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  for (const TrafficVehicle& v : others_) {
+    const bool request = u(lane_change_rng_) < p;
+    const int side = u(lane_change_rng_) < 0.5 ? 1 : -1;
+    if (!request || v.lane_index < 0) continue;
+    int target = v.lane_index + side;
+    if (target < 0 || target >= num_lanes) target = v.lane_index - side;
+    if (target < 0 || target >= num_lanes) continue;
+    backend_->changeLane(v.id, target, kLaneChangeHold_s);
+  }
+}
+
 std::string CoSimulation::drawType() {
   std::uniform_real_distribution<double> u(0.0, 1.0);
   return u(traffic_rng_) < config_.traffic.truck_share ? "truck" : "car";
@@ -243,7 +272,10 @@ bool CoSimulation::advance() {
   const double next_speed = nextEgoSpeed();
   backend_->moveVehicle(kEgoId, next.position_m, next.heading_rad, config_.ego.length_m,
                         next_speed);
-  if (config_.sumo.connect.empty()) insertInflow();
+  if (config_.sumo.connect.empty()) {
+    insertInflow();
+    requestRandomLaneChanges();
+  }
   const StepEvents ev = backend_->step();
   ego_speed_mps_ = next_speed;
   // The loop ends the run itself before the ego reaches the end of its lane, so an arrival

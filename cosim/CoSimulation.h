@@ -61,6 +61,7 @@ class CoSimulation {
   void placeInitialTraffic();
   void insertInflow(bool ego_lane_too = true);
   std::string drawType();
+  void requestRandomLaneChanges();
   void readTraffic();
   double nextEgoSpeed();
   void updateEgoState();
@@ -71,6 +72,7 @@ class CoSimulation {
   std::optional<driver::LanePolyline> ego_lane_;
   std::optional<driver::LookaheadDriver> driver_;
   std::mt19937_64 traffic_rng_;
+  std::mt19937_64 lane_change_rng_;    ///< traffic.lane_change_rate_per_s draws (own stream)
   std::vector<double> next_inflow_s_;  ///< per lane, SUMO time of the next entering vehicle
   int next_vehicle_ = 0;
   std::vector<TrafficVehicle> all_;

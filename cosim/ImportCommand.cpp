@@ -48,6 +48,7 @@ void runImport(const CosimConfig& config, const std::string& effective_ini,
       const channel::EgoPose prev = recorded.egoPose(k - 1);
       ego.speed_mps = (snap.ego.center_world_m - prev.center_world_m).norm() / config.run.dt_s;
     }
+    snap.ego.speed_mps = ego.speed_mps;
     recorder.write(ego, {});
     tracking.step(snap);
   }

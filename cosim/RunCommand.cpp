@@ -26,6 +26,7 @@ channel::TrafficSnapshot snapshotOf(const CoSimulation& sim) {
   snap.time_s = sim.current().time_s;
   snap.ego.center_world_m = sim.current().pose.position_m;
   snap.ego.heading_rad = sim.current().pose.heading_rad;
+  snap.ego.speed_mps = sim.current().speed_mps;
   snap.others.reserve(sim.others().size());
   for (const TrafficVehicle& v : sim.others()) {
     channel::VehicleBox b;
@@ -60,6 +61,11 @@ void printSummaryTable(Json& summary) {
                   at(pos, {e, "p95"}), at(pos, {e, "mean"}));
     }
   }
+  const Json* ori = summary.get("orientation_error_deg");
+  if (ori && ori->get("vochat"))
+    std::printf("  %-22s %8.3f %8.3f %8.3f %8.3f\n", "vochat heading [deg]",
+                at(ori, {"vochat", "p50"}), at(ori, {"vochat", "p80"}), at(ori, {"vochat", "p95"}),
+                at(ori, {"vochat", "mean"}));
   const Json* ch = summary.get("channel_error");
   if (ch && ch->get("delay_ns")) {
     std::printf("  %-22s %8s %8s %8s\n", "channel error", "p50", "p80", "p95");
@@ -70,7 +76,8 @@ void printSummaryTable(Json& summary) {
   const Json* t = summary.get("timing_ms_per_step");
   if (t) {
     std::printf("  timing [ms/step]:");
-    for (const char* e : {"sumo", "driver", "raytrace", "radio", "fmomp", "localization", "total"})
+    for (const char* e :
+         {"sumo", "driver", "raytrace", "radio", "fmomp", "localization", "nets", "total"})
       if (t->get(e)) std::printf(" %s %.3f", e, t->get(e)->number());
     std::printf("\n");
   }
@@ -120,7 +127,7 @@ RunResult runScenario(const CosimConfig& config, const std::string& effective_in
   if (!result.end_message.empty()) summary["end_message"] = result.end_message;
   summary["ego_lateral_offset_abs_m"] = percentileSummary(lateral_abs_m);
   summary["ego_heading_deviation_abs_deg"] = percentileSummary(heading_dev_abs_deg);
-  tracking.finish(&summary);
+  tracking.finish(&summary, result.end);
   Json& timing = summary["timing_ms_per_step"];
   timing["sumo"] = sumo_ms / steps;
   timing["driver"] = driver_ms / steps;

@@ -17,6 +17,6 @@ inline std::uint64_t streamSeed(std::uint64_t run_seed, std::uint64_t stream,
   return splitMix64(splitMix64(splitMix64(run_seed) ^ stream) ^ index);
 }
 
-enum SeedStream : std::uint64_t { kTrafficStream = 1, kDriverStream = 2, kRadioStream = 3 };
+enum SeedStream : std::uint64_t { kTrafficStream = 1, kDriverStream = 2, kRadioStream = 3, kOdometryStream = 4, kDatasetStream = 5 };
 
 }  // namespace canyon::cosim

@@ -20,7 +20,8 @@ namespace {
 
 namespace sumo = CANYON_SUMO_NS;
 
-std::vector<std::string> sumoArguments(const ScenarioFiles& files, const RunOptions& run) {
+std::vector<std::string> sumoArguments(const ScenarioFiles& files, const RunOptions& run,
+                                       const SumoOptions& sumo_options) {
   std::vector<std::string> args = {"-n", files.net_file};
   if (!files.buildings_file.empty()) {
     args.push_back("-a");
@@ -36,6 +37,10 @@ std::vector<std::string> sumoArguments(const ScenarioFiles& files, const RunOpti
       // A vehicle waiting for space does not hold back the others on its edge (the ego).
       "--eager-insert", "true"};
   args.insert(args.end(), rest.begin(), rest.end());
+  if (sumo_options.lane_change_duration_s > 0.0) {
+    args.push_back("--lanechange.duration");
+    args.push_back(std::to_string(sumo_options.lane_change_duration_s));
+  }
   return args;
 }
 
@@ -46,7 +51,7 @@ class CANYON_SUMO_CLASS final : public TrafficBackend {
   void start(const ScenarioFiles& files, const RunOptions& run, const SumoOptions& options) override {
     // Without SUMO_HOME, SUMO warns that XML validation would go to the web.
     ::setenv("SUMO_HOME", "/usr/share/sumo", /*overwrite=*/0);
-    const std::vector<std::string> args = sumoArguments(files, run);
+    const std::vector<std::string> args = sumoArguments(files, run, options);
     try {
 #ifdef LIBTRACI
       if (!options.connect.empty()) {
@@ -144,7 +149,9 @@ class CANYON_SUMO_CLASS final : public TrafficBackend {
     sumo::Vehicle::add(id, route_id, type_id, "now", std::to_string(lane), std::to_string(pos_m),
                        speed_mps < 0.0 ? std::string("max") : std::to_string(speed_mps));
     const auto it = lane_changes_.find(type_id);
-    if (it != lane_changes_.end() && !it->second) sumo::Vehicle::setLaneChangeMode(id, 0);
+    // No lane changes of its own; TraCI requests (random lane changes) respect the gaps of
+    // others (bits 8-9 = 2). Without requests this behaves as mode 0.
+    if (it != lane_changes_.end() && !it->second) sumo::Vehicle::setLaneChangeMode(id, 512);
   }
 
   bool hasVehicle(const std::string& id) override {
@@ -196,6 +203,9 @@ class CANYON_SUMO_CLASS final : public TrafficBackend {
   }
 
   double allowedSpeed(const std::string& id) override { return sumo::Vehicle::getAllowedSpeed(id); }
+  void changeLane(const std::string& id, int lane, double duration_s) override {
+    sumo::Vehicle::changeLane(id, lane, duration_s);
+  }
 
   void moveVehicle(const std::string& id, const Eigen::Vector2d& center_m, double heading_rad,
                    double length_m, double speed_mps) override {

@@ -88,6 +88,9 @@ class TrafficBackend {
   /// SUMO's car-following model: the safe speed behind a leader.
   virtual double followSpeed(const std::string& id, double speed_mps, const LeaderInfo& leader) = 0;
   virtual double allowedSpeed(const std::string& id) = 0;
+  /// Asks the vehicle to change to lane `lane` and keep it for `duration_s` (TraCI changeLane;
+  /// SUMO performs it when the gaps allow).
+  virtual void changeLane(const std::string& id, int lane, double duration_s) = 0;
   /// Places the vehicle at the footprint centre and heading (applied at the next step), off the
   /// lane centre if needed (keepRoute = 2), and sets its speed.
   virtual void moveVehicle(const std::string& id, const Eigen::Vector2d& center_m,

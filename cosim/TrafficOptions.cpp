@@ -30,6 +30,10 @@ bool TrafficOptions::IsValid(std::string* why) const {
        {car_length_m, car_width_m, car_height_m, truck_length_m, truck_width_m, truck_height_m})
     if (!(v > 0.0 && v < 30.0)) return failWith(why, "traffic vehicle sizes: allowed (0, 30) m");
   if (!(min_gap_m >= 0.0)) return failWith(why, "traffic.min_gap_m: allowed >= 0");
+  if (!(lane_change_rate_per_s >= 0.0 && lane_change_rate_per_s <= 1.0))
+    return failWith(why, "traffic.lane_change_rate_per_s: allowed [0, 1] per second");
+  if (!(lane_change_duration_s >= 0.0 && lane_change_duration_s <= 10.0))
+    return failWith(why, "traffic.lane_change_duration_s: allowed [0, 10] s");
   return true;
 }
 

@@ -20,8 +20,16 @@ struct TrafficOptions {
   double truck_share = 0.2;                   ///< fraction of trucks among new vehicles [0, 1]
   double car_length_m = 5.0, car_width_m = 2.0, car_height_m = 1.6;         ///< TR 37.885 car
   double truck_length_m = 13.0, truck_width_m = 2.6, truck_height_m = 3.0;  ///< TR 37.885 truck
-  double min_gap_m = 2.5;         ///< SUMO minGap between vehicles
-  bool lane_changes = false;      ///< let SUMO's lane-change model move background vehicles
+  double min_gap_m = 2.5;     ///< SUMO minGap between vehicles
+  bool lane_changes = false;  ///< let SUMO's lane-change model move background vehicles
+  /// Random lane changes: each background vehicle is asked (TraCI changeLane) to move to a
+  /// random neighbouring lane at this Poisson rate [1/s], [0, 1]; 0 = none. SUMO performs the
+  /// change when the gaps allow it (with lane_changes = false: lane-change mode 512, no
+  /// changes of their own, requests respecting the others' gaps). Never the ego.
+  double lane_change_rate_per_s = 0.0;
+  /// Duration of a lane-change manoeuvre (SUMO --lanechange.duration) when background vehicles
+  /// change lanes (lane_changes or lane_change_rate_per_s > 0) [s], [0, 10]; 0 = in one step.
+  double lane_change_duration_s = 3.0;
   double ego_clearance_m = 25.0;  ///< no background vehicle starts this close to the ego start
   bool IsValid(std::string* why) const;
 };
@@ -44,6 +52,9 @@ struct SumoOptions {
   std::string connect;
   int client_order = 1;  ///< TraCI client order when several clients share SUMO
   int port = 0;          ///< libtraci: port for the SUMO it starts (0 = a free loopback port)
+  /// SUMO --lanechange.duration [s] (0 = SUMO's default, changes in one step). Not a config
+  /// key: CoSimulation sets it from traffic.lane_change_duration_s.
+  double lane_change_duration_s = 0.0;
   bool IsValid(std::string* why) const;
 };
 

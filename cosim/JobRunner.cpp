@@ -1,0 +1,462 @@
+#include "cosim/JobRunner.h"
+
+#include <fcntl.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cctype>
+#include <cerrno>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <deque>
+#include <fstream>
+#include <optional>
+#include <ostream>
+#include <set>
+#include <stdexcept>
+#include <system_error>
+#include <thread>
+
+extern char** environ;
+
+namespace canyon::cosim {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+volatile sig_atomic_t g_stop_signal = 0;
+
+void onStopSignal(int sig) {
+  g_stop_signal = sig;
+}
+
+/// Installs the SIGINT/SIGTERM handlers for the runner's lifetime and restores the old ones.
+class StopSignals {
+ public:
+  StopSignals() {
+    g_stop_signal = 0;
+    struct sigaction sa {};
+    sa.sa_handler = onStopSignal;
+    sigemptyset(&sa.sa_mask);
+    sigaction(SIGINT, &sa, &old_int_);
+    sigaction(SIGTERM, &sa, &old_term_);
+  }
+  ~StopSignals() {
+    sigaction(SIGINT, &old_int_, nullptr);
+    sigaction(SIGTERM, &old_term_, nullptr);
+  }
+  StopSignals(const StopSignals&) = delete;
+  StopSignals& operator=(const StopSignals&) = delete;
+
+ private:
+  struct sigaction old_int_ {};
+  struct sigaction old_term_ {};
+};
+
+std::string formatDuration(double s) {
+  if (!std::isfinite(s) || s < 0) return "?";
+  const long t = std::lround(s);
+  char buf[32];
+  if (t >= 3600)
+    std::snprintf(buf, sizeof buf, "%ldh%02ldm", t / 3600, (t / 60) % 60);
+  else if (t >= 60)
+    std::snprintf(buf, sizeof buf, "%ldm%02lds", t / 60, t % 60);
+  else
+    std::snprintf(buf, sizeof buf, "%lds", t);
+  return buf;
+}
+
+/// The last `n` non-empty lines of a file, joined with " | ".
+std::string lastLines(const std::filesystem::path& file, int n) {
+  std::ifstream in(file);
+  std::deque<std::string> lines;
+  std::string line;
+  while (std::getline(in, line)) {
+    while (!line.empty() && (line.back() == '\r' || line.back() == ' ')) line.pop_back();
+    // A redrawn progress line keeps only its last state.
+    const std::size_t cr = line.rfind('\r');
+    if (cr != std::string::npos) line = line.substr(cr + 1);
+    if (line.empty()) continue;
+    lines.push_back(line);
+    if (static_cast<int>(lines.size()) > n) lines.pop_front();
+  }
+  std::string out;
+  for (const std::string& l : lines) out += (out.empty() ? "" : " | ") + l;
+  return out;
+}
+
+std::string fileSafe(const std::string& id) {
+  std::string s = id;
+  for (char& c : s)
+    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '_' || c == '-')) c = '_';
+  return s.empty() ? "job" : s;
+}
+
+/// A process that exists and is not a zombie (a killed worker whose parent died stays a zombie
+/// until init reaps it).
+bool processAlive(pid_t pid) {
+  if (::kill(pid, 0) != 0 && errno != EPERM) return false;
+  std::ifstream stat("/proc/" + std::to_string(pid) + "/stat");
+  std::string text;
+  if (!std::getline(stat, text)) return true;  // no /proc: trust kill()
+  const std::size_t paren = text.rfind(')');
+  return !(paren != std::string::npos && paren + 2 < text.size() && text[paren + 2] == 'Z');
+}
+
+std::filesystem::path ownExecutable() {
+  std::error_code ec;
+  std::filesystem::path p = std::filesystem::read_symlink("/proc/self/exe", ec);
+  if (ec)
+    throw std::runtime_error("/proc/self/exe: cannot find the cosim executable: " + ec.message());
+  return p;
+}
+
+struct Running {
+  std::size_t index;
+  pid_t pid;
+  Clock::time_point start;
+  std::filesystem::path err_file;
+};
+
+class ProgressBar {
+ public:
+  ProgressBar(std::ostream* out, std::size_t total) : out_(out), total_(total) {}
+
+  void draw(std::size_t done, std::size_t failed, std::size_t skipped, std::size_t running,
+            double elapsed_s, double eta_s) {
+    if (!out_) return;
+    constexpr int kWidth = 28;
+    const int filled = total_ ? static_cast<int>(kWidth * done / total_) : kWidth;
+    std::string bar(filled, '#');
+    bar.append(kWidth - filled, '-');
+    char line[256];
+    std::snprintf(line, sizeof line, "[%s] %zu/%zu done, %zu running, %zu failed, %zu skipped, %s",
+                  bar.c_str(), done, total_, running, failed, skipped,
+                  formatDuration(elapsed_s).c_str());
+    std::string text = line;
+    if (done < total_) text += ", ETA " + formatDuration(eta_s);
+    // Pad over a longer previous line.
+    const std::size_t width = std::max(text.size(), last_width_);
+    last_width_ = text.size();
+    text.resize(width, ' ');
+    *out_ << '\r' << text << std::flush;
+    drawn_ = true;
+  }
+  /// A message on its own line (the bar is redrawn after it).
+  void note(const std::string& msg) {
+    if (!out_) return;
+    if (drawn_) *out_ << '\r' << std::string(last_width_, ' ') << '\r';
+    *out_ << msg << '\n' << std::flush;
+    last_width_ = 0;
+  }
+  void finish() {
+    if (out_ && drawn_) *out_ << '\n' << std::flush;
+  }
+
+ private:
+  std::ostream* out_;
+  std::size_t total_;
+  std::size_t last_width_ = 0;
+  bool drawn_ = false;
+};
+
+class TempDir {
+ public:
+  TempDir() {
+    const char* base = std::getenv("TMPDIR");
+    std::string tmpl = std::string(base && *base ? base : "/tmp") + "/cosim-jobs-XXXXXX";
+    if (!::mkdtemp(tmpl.data()))
+      throw std::runtime_error(tmpl +
+                               ": cannot create a temporary directory: " + std::strerror(errno));
+    path_ = tmpl;
+  }
+  ~TempDir() {
+    std::error_code ec;
+    std::filesystem::remove_all(path_, ec);
+  }
+  TempDir(const TempDir&) = delete;
+  TempDir& operator=(const TempDir&) = delete;
+  const std::filesystem::path& path() const { return path_; }
+
+ private:
+  std::filesystem::path path_;
+};
+
+pid_t spawnWorker(const std::filesystem::path& exe, const Job& job,
+                  const std::filesystem::path& out_file, const std::filesystem::path& err_file) {
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  posix_spawn_file_actions_addopen(&fa, STDIN_FILENO, "/dev/null", O_RDONLY, 0);
+  posix_spawn_file_actions_addopen(&fa, STDOUT_FILENO, out_file.c_str(),
+                                   O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_addopen(&fa, STDERR_FILENO, err_file.c_str(),
+                                   O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  // The worker starts with default SIGINT/SIGTERM handling (ours is only for the parent).
+  posix_spawnattr_t attr;
+  posix_spawnattr_init(&attr);
+  sigset_t defaults;
+  sigemptyset(&defaults);
+  sigaddset(&defaults, SIGINT);
+  sigaddset(&defaults, SIGTERM);
+  posix_spawnattr_setsigdefault(&attr, &defaults);
+  posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETSIGDEF);
+
+  std::vector<std::string> argv_s;
+  argv_s.push_back(exe.string());
+  argv_s.insert(argv_s.end(), job.args.begin(), job.args.end());
+  std::vector<char*> argv;
+  for (std::string& s : argv_s) argv.push_back(s.data());
+  argv.push_back(nullptr);
+  pid_t pid = -1;
+  const int rc = posix_spawn(&pid, exe.c_str(), &fa, &attr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&fa);
+  posix_spawnattr_destroy(&attr);
+  if (rc != 0)
+    throw std::runtime_error(exe.string() + ": cannot start a worker for job '" + job.id +
+                             "': " + std::strerror(rc));
+  return pid;
+}
+
+std::string signalName(int sig) {
+  const char* abbrev = sigabbrev_np(sig);
+  return abbrev ? std::string("SIG") + abbrev : "signal " + std::to_string(sig);
+}
+
+}  // namespace
+
+bool JobRunnerOptions::IsValid(std::string* why) const {
+  if (jobs < 0) {
+    if (why) *why = "jobs: allowed >= 0 (0 = the number of cores)";
+    return false;
+  }
+  if (message_lines < 1) {
+    if (why) *why = "message_lines: allowed >= 1";
+    return false;
+  }
+  return true;
+}
+
+int removeStaleStaging(const std::filesystem::path& result) {
+  // RunDirectory stages `<parent>/.<name>.partial-<pid>` and keeps the replaced result as
+  // `<staging>.old` during commit(); a live pid is a writer still at work.
+  std::filesystem::path target = std::filesystem::absolute(result).lexically_normal();
+  if (target.filename().empty()) target = target.parent_path();
+  const std::string prefix = "." + target.filename().string() + ".partial-";
+  std::error_code ec;
+  if (!std::filesystem::is_directory(target.parent_path(), ec)) return 0;
+  int removed = 0;
+  std::vector<std::filesystem::path> stale;
+  for (const auto& entry : std::filesystem::directory_iterator(target.parent_path(), ec)) {
+    const std::string name = entry.path().filename().string();
+    if (name.rfind(prefix, 0) != 0) continue;
+    const std::string rest = name.substr(prefix.size());
+    std::size_t digits = 0;
+    while (digits < rest.size() && std::isdigit(static_cast<unsigned char>(rest[digits]))) ++digits;
+    if (digits == 0 || !(digits == rest.size() || rest.substr(digits) == ".old")) continue;
+    const pid_t pid = static_cast<pid_t>(std::stol(rest.substr(0, digits)));
+    if (pid != ::getpid() && processAlive(pid)) continue;  // a writer at work: not ours
+    if (pid != ::getpid() || rest.substr(digits) == ".old") stale.push_back(entry.path());
+  }
+  for (const std::filesystem::path& p : stale) {
+    std::filesystem::remove_all(p, ec);
+    if (!ec) ++removed;
+  }
+  return removed;
+}
+
+std::vector<JobOutcome> runJobs(const std::vector<Job>& jobs, const JobRunnerOptions& options) {
+  std::string why;
+  if (!options.IsValid(&why)) throw std::invalid_argument("JobRunnerOptions: " + why);
+  std::set<std::string> ids;
+  for (const Job& j : jobs)
+    if (!ids.insert(j.id).second)
+      throw std::runtime_error("job list: the id '" + j.id + "' appears twice");
+
+  const std::filesystem::path exe =
+      options.executable.empty() ? ownExecutable() : options.executable;
+  int limit =
+      options.jobs > 0 ? options.jobs : static_cast<int>(std::thread::hardware_concurrency());
+  limit = std::max(1, limit);
+
+  std::vector<JobOutcome> outcomes(jobs.size());
+  std::vector<std::size_t> todo;
+  std::size_t skipped = 0;
+  for (std::size_t i = 0; i < jobs.size(); ++i) {
+    outcomes[i].id = jobs[i].id;
+    std::error_code ec;
+    if (!jobs[i].result_dir.empty() && std::filesystem::exists(jobs[i].result_dir, ec)) {
+      outcomes[i].ok = true;
+      outcomes[i].skipped = true;
+      ++skipped;
+    } else {
+      todo.push_back(i);
+    }
+  }
+
+  std::optional<TempDir> temp;
+  std::filesystem::path log_dir = options.log_dir;
+  if (log_dir.empty() && !todo.empty()) {
+    temp.emplace();
+    log_dir = temp->path();
+  } else if (!log_dir.empty()) {
+    std::error_code ec;
+    std::filesystem::create_directories(log_dir, ec);
+    if (ec) throw std::runtime_error(log_dir.string() + ": cannot create: " + ec.message());
+  }
+
+  StopSignals signals;
+  ProgressBar bar(options.progress, jobs.size());
+  const Clock::time_point t0 = Clock::now();
+  std::vector<Running> running;
+  std::size_t next = 0, done = skipped, failed = 0, finished_runs = 0;
+  double finished_seconds = 0.0;
+  auto redraw = [&]() {
+    const Clock::time_point now = Clock::now();
+    const double elapsed = std::chrono::duration<double>(now - t0).count();
+    // The work left at the mean duration of the finished jobs: the jobs not started, plus what
+    // the running ones probably still need, shared by the workers.
+    double eta = NAN;
+    if (finished_runs > 0) {
+      const double mean_s = finished_seconds / finished_runs;
+      double work_s = mean_s * static_cast<double>(todo.size() - next);
+      for (const Running& r : running)
+        work_s += std::max(0.0, mean_s - std::chrono::duration<double>(now - r.start).count());
+      const std::size_t left = todo.size() - next + running.size();
+      eta = work_s / static_cast<double>(std::max<std::size_t>(
+                         1, std::min<std::size_t>(static_cast<std::size_t>(limit), left)));
+    }
+    bar.draw(done, failed, skipped, running.size(), elapsed, eta);
+  };
+
+  auto finishJob = [&](const Running& r, int status) {
+    JobOutcome& o = outcomes[r.index];
+    const Job& job = jobs[r.index];
+    o.seconds = std::chrono::duration<double>(Clock::now() - r.start).count();
+    if (WIFEXITED(status)) {
+      o.exit_code = WEXITSTATUS(status);
+    } else if (WIFSIGNALED(status)) {
+      o.exit_code = 128 + WTERMSIG(status);
+    } else {
+      o.exit_code = 1;
+    }
+    std::error_code ec;
+    if (o.exit_code == 0 && !job.result_dir.empty() &&
+        !std::filesystem::exists(job.result_dir, ec)) {
+      o.ok = false;
+      o.message = "exited 0 but did not write " + job.result_dir.string();
+    } else if (o.exit_code == 0) {
+      o.ok = true;
+    } else {
+      o.ok = false;
+      const std::string tail = lastLines(r.err_file, options.message_lines);
+      if (WIFSIGNALED(status))
+        o.message = "killed by " + signalName(WTERMSIG(status)) + (tail.empty() ? "" : ": ") + tail;
+      else
+        o.message =
+            tail.empty() ? "exit code " + std::to_string(o.exit_code) + ", no message" : tail;
+    }
+    // What a killed earlier attempt left (its writer may have died only after this one began).
+    if (!job.result_dir.empty()) removeStaleStaging(job.result_dir);
+    if (!o.ok) {
+      ++failed;
+      bar.note("job " + job.id + " failed (exit " + std::to_string(o.exit_code) +
+               "): " + o.message);
+    }
+    ++done;
+    ++finished_runs;
+    finished_seconds += o.seconds;
+  };
+
+  redraw();
+  Clock::time_point last_draw = Clock::now();
+  while ((next < todo.size() || !running.empty()) && g_stop_signal == 0) {
+    while (next < todo.size() && static_cast<int>(running.size()) < limit && g_stop_signal == 0) {
+      const std::size_t i = todo[next++];
+      const Job& job = jobs[i];
+      if (!job.result_dir.empty()) removeStaleStaging(job.result_dir);
+      const std::string base = fileSafe(job.id);
+      Running r{i, -1, Clock::now(), log_dir / (base + ".err")};
+      r.pid = spawnWorker(exe, job, log_dir / (base + ".out"), r.err_file);
+      running.push_back(r);
+      redraw();
+    }
+    bool changed = false;
+    for (std::size_t k = 0; k < running.size();) {
+      int status = 0;
+      const pid_t got = ::waitpid(running[k].pid, &status, WNOHANG);
+      if (got == running[k].pid) {
+        finishJob(running[k], status);
+        running.erase(running.begin() + static_cast<std::ptrdiff_t>(k));
+        changed = true;
+      } else if (got < 0 && errno != EINTR) {
+        // Not our child any more (reaped elsewhere): nothing to wait for.
+        JobOutcome& o = outcomes[running[k].index];
+        o.ok = false;
+        o.exit_code = 1;
+        o.message = std::string("lost the worker: ") + std::strerror(errno);
+        ++failed;
+        ++done;
+        running.erase(running.begin() + static_cast<std::ptrdiff_t>(k));
+        changed = true;
+      } else {
+        ++k;
+      }
+    }
+    if (changed || Clock::now() - last_draw > std::chrono::seconds(1)) {
+      redraw();
+      last_draw = Clock::now();
+    }
+    if (!changed) ::usleep(20000);  // a signal cuts the sleep short
+  }
+
+  if (g_stop_signal != 0) {
+    const int sig = g_stop_signal;
+    bar.note("cosim: " + signalName(sig) + ": stopping " + std::to_string(running.size()) +
+             " worker(s); finished results are kept, rerun to resume");
+    for (const Running& r : running) ::kill(r.pid, SIGTERM);
+    const Clock::time_point deadline = Clock::now() + std::chrono::seconds(5);
+    while (!running.empty()) {
+      for (std::size_t k = 0; k < running.size();) {
+        int status = 0;
+        const pid_t got = ::waitpid(running[k].pid, &status, WNOHANG);
+        if (got == running[k].pid || (got < 0 && errno != EINTR)) {
+          JobOutcome& o = outcomes[running[k].index];
+          const Job& job = jobs[running[k].index];
+          std::error_code ec;
+          // A worker may have committed its result just before the signal.
+          if (got == running[k].pid && WIFEXITED(status) && WEXITSTATUS(status) == 0 &&
+              (job.result_dir.empty() || std::filesystem::exists(job.result_dir, ec))) {
+            o.ok = true;
+          } else {
+            o.interrupted = true;
+            o.message = "interrupted by " + signalName(sig);
+          }
+          if (!job.result_dir.empty()) removeStaleStaging(job.result_dir);
+          running.erase(running.begin() + static_cast<std::ptrdiff_t>(k));
+        } else {
+          ++k;
+        }
+      }
+      if (running.empty()) break;
+      if (Clock::now() > deadline)
+        for (const Running& r : running) ::kill(r.pid, SIGKILL);
+      ::usleep(20000);
+    }
+    for (; next < todo.size(); ++next) {
+      outcomes[todo[next]].interrupted = true;
+      outcomes[todo[next]].message = "not started: interrupted by " + signalName(sig);
+    }
+  } else {
+    redraw();
+  }
+  bar.finish();
+  return outcomes;
+}
+
+}  // namespace canyon::cosim

@@ -1,0 +1,58 @@
+#pragma once
+
+#include <filesystem>
+#include <iosfwd>
+#include <string>
+#include <vector>
+
+// Runs independent jobs (each one `cosim` command line) as separate worker processes: libsumo
+// holds one simulation per process. Used by `cosim sweep` and `cosim dataset`.
+namespace canyon::cosim {
+
+struct Job {
+  std::string id;  ///< unique within a job list, used in messages and log names
+  std::vector<std::string>
+      args;  ///< arguments after the executable (e.g. {"run", "--config", ...})
+  /// The job's result (a directory or a file); a job whose result already exists is finished
+  /// and skipped (a job writes it atomically, so it exists only when the job succeeded). A job
+  /// that exits 0 without having written it counts as failed. Empty: always run.
+  std::filesystem::path result_dir;
+};
+
+struct JobOutcome {
+  std::string id;
+  bool ok = false;
+  bool skipped = false;      ///< result_dir existed before the run
+  bool interrupted = false;  ///< SIGINT/SIGTERM stopped the runner before the job finished
+  int exit_code = 0;         ///< the worker's exit status; 128 + N when killed by signal N
+  std::string message;       ///< why it failed (the last stderr lines), empty when ok
+  double seconds = 0.0;      ///< wall time of the worker (0 when skipped or not started)
+};
+
+struct JobRunnerOptions {
+  int jobs = 0;  ///< parallel worker processes, >= 0; 0 = the number of cores
+  /// Progress bar with ETA (one line, redrawn with '\r') and one line per failed job; null =
+  /// silent.
+  std::ostream* progress = nullptr;
+  /// The `cosim` executable the workers run; empty = this process's own executable.
+  std::filesystem::path executable;
+  /// Where each worker's stdout and stderr go (<id>.out, <id>.err), kept after the run; empty
+  /// = a temporary directory removed at the end.
+  std::filesystem::path log_dir;
+  /// Lines of a failed worker's stderr kept in JobOutcome::message, >= 1.
+  int message_lines = 6;
+  bool IsValid(std::string* why) const;
+};
+
+/// Runs every job not yet finished; returns one outcome per job, in job order. A failing job
+/// is reported and the others go on. On SIGINT or SIGTERM the workers are stopped (SIGTERM,
+/// then SIGKILL), their staging directories removed, and the outcomes of every job not
+/// finished are marked interrupted; the caller decides the exit status. Throws
+/// std::runtime_error only when workers cannot be started at all (or two jobs share an id).
+std::vector<JobOutcome> runJobs(const std::vector<Job>& jobs, const JobRunnerOptions& options);
+
+/// Removes what a killed writer of `result` left beside it: RunDirectory's staging
+/// directories `.<name>.partial-<pid>[.old]` of processes no longer alive. Returns how many.
+int removeStaleStaging(const std::filesystem::path& result);
+
+}  // namespace canyon::cosim

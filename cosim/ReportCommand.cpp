@@ -1,0 +1,56 @@
+#include "cosim/ReportCommand.h"
+
+#include <spawn.h>
+#include <sys/wait.h>
+
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <stdexcept>
+#include <vector>
+
+#include "cosim/SweepCommand.h"
+
+extern char** environ;
+
+namespace canyon::cosim {
+
+int runReport(const ReportRequest& request) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::absolute(request.dir).lexically_normal();
+  std::error_code ec;
+  const bool is_run = fs::exists(dir / "summary.json", ec);
+  const bool is_sweep = fs::exists(dir / "jobs.json", ec) || fs::is_directory(dir / "jobs", ec);
+  if (!is_run && !is_sweep)
+    throw std::runtime_error(dir.string() +
+                             ": neither a run directory (summary.json) nor a sweep directory "
+                             "(jobs.json or jobs/)");
+  if (is_sweep && !is_run) mergeSweep(dir, /*quiet=*/true);
+
+  const fs::path script = request.script.empty()
+                              ? fs::path(CANYON_SOURCE_DIR) / "scripts" / "report.py"
+                              : request.script;
+  if (!fs::exists(script, ec))
+    throw std::runtime_error(script.string() + ": the report script is missing (--script FILE)");
+
+  std::vector<std::string> args = {request.python, script.string(), dir.string()};
+  if (!request.trajectory.empty()) {
+    args.push_back("--trajectory");
+    args.push_back(request.trajectory);
+  }
+  std::vector<char*> argv;
+  for (std::string& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  pid_t pid = -1;
+  const int rc = posix_spawnp(&pid, request.python.c_str(), nullptr, nullptr, argv.data(), environ);
+  if (rc != 0)
+    throw std::runtime_error(request.python +
+                             ": cannot start the report script: " + std::strerror(rc));
+  int status = 0;
+  while (::waitpid(pid, &status, 0) < 0)
+    if (errno != EINTR) throw std::runtime_error("report script: lost the process");
+  if (WIFEXITED(status)) return WEXITSTATUS(status);
+  return 128 + (WIFSIGNALED(status) ? WTERMSIG(status) : 0);
+}
+
+}  // namespace canyon::cosim

@@ -1,0 +1,73 @@
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "channel/Path.h"
+#include "channel/radio/ArrayLayout.h"
+#include "tracker/ChannelEstimate.h"
+
+// Everything one run knows about one ego trajectory, step by step: ground truth (pose, true
+// paths, clock error) next to what the receiver estimated (F-MOMP's Z per array, the fixes of
+// every estimator). It is what `records.h5` and the datasets of `cosim dataset` hold (one HDF5
+// group per trajectory, docs/dataset.md) and what `cosim train` builds its samples from.
+// Truth fields are for records, training targets and metrics only; the receiver never sees them.
+namespace canyon::cosim {
+
+/// An estimate of a 2-D position that may be missing at a step.
+struct PositionFix {
+  bool valid = false;
+  Eigen::Vector2d xy_m = Eigen::Vector2d::Zero();
+};
+
+struct TrajectoryStep {
+  int step = 0;
+  double time_s = 0.0;
+
+  // --- ground truth ---
+  Eigen::Vector2d true_xy_m = Eigen::Vector2d::Zero();  ///< centre of the ego's footprint
+  double true_heading_rad = 0.0;                        ///< CCW from +x
+  double true_speed_mps = 0.0;
+  double true_clock_error_s = 0.0;               ///< receiver clock error the radio applied
+  std::array<bool, radio::kNumEgoArrays> los{};  ///< a LOS path exists for the array
+  channel::PathSet true_paths;                   ///< per array, as the path source gave them
+
+  // --- the receiver's own view (no truth) ---
+  /// Per array: F-MOMP's Z (N_est x 6, tracker::ZColumn; AoA local to the array, delay on the
+  /// receiver's clock) and which rows are detected paths. Exactly `num_paths` rows each (NaN
+  /// rows when the array had no estimate at the step).
+  std::array<tracker::ZMatrix, radio::kNumEgoArrays> z;
+  std::array<std::vector<std::uint8_t>, radio::kNumEgoArrays> z_detected;
+  int selected_array = -1;  ///< array used for localisation (by estimated power), -1 none
+  /// Heading the AoA were compensated with this step (tracker.orientation; NaN for "none").
+  double compensation_heading_rad = 0.0;
+  PositionFix wls;                 ///< single-shot WLS fix
+  double wls_clock_error_s = 0.0;  ///< WLS estimate of the receiver clock error
+  PositionFix ekf, ukf, vpchat;
+  bool vochat_valid = false;
+  double vochat_heading_rad = 0.0;
+  /// Odometry given to the UKF (noisy speed and yaw rate, synthesised from truth like the
+  /// radio measurements are).
+  double odometry_speed_mps = 0.0;
+  double odometry_yaw_rate_rps = 0.0;
+};
+
+struct TrajectoryRecord {
+  int index = 0;           ///< trajectory number within a dataset
+  std::uint64_t seed = 0;  ///< run.seed of the run that produced it
+  double start_x_m = 0.0;  ///< ego.start_x_m
+  int lane = 0;            ///< ego.lane
+  std::string end;         ///< how the run ended (RunEnd as text)
+  std::string config_ini;  ///< the effective config, reruns the trajectory
+  int num_paths = 5;       ///< N_est (rows of every z; 0 when the tracker did not run)
+  double dt_s = 0.01;      ///< step length
+  /// "train" or "test" in the files of `cosim dataset`; empty in a run's records.h5.
+  std::string split;
+  std::vector<TrajectoryStep> steps;
+};
+
+}  // namespace canyon::cosim

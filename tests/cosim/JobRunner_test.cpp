@@ -1,0 +1,213 @@
+// JobRunner with /bin/sh scripts as workers: success, failure messages, skipping finished
+// jobs, the parallelism limit, stale staging directories and stopping on SIGTERM.
+#include "cosim/JobRunner.h"
+
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "cosim/RunDirectory.h"
+
+namespace canyon::cosim {
+namespace {
+
+namespace fs = std::filesystem;
+
+class JobRunnerTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("jobrunner_test_" + std::to_string(::getpid()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+    options_.executable = "/bin/sh";
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  /// A job running `script` under sh; `result` is its result directory (inside dir_).
+  Job shJob(const std::string& id, const std::string& script, const std::string& result = "") {
+    Job j;
+    j.id = id;
+    j.args = {"-c", script};
+    if (!result.empty()) j.result_dir = dir_ / result;
+    return j;
+  }
+
+  fs::path dir_;
+  JobRunnerOptions options_;
+};
+
+TEST_F(JobRunnerTest, SuccessfulJobsWriteTheirResults) {
+  std::vector<Job> jobs;
+  for (int i = 0; i < 4; ++i) {
+    const std::string r = (dir_ / ("r" + std::to_string(i))).string();
+    jobs.push_back(shJob("j" + std::to_string(i), "mkdir '" + r + "'", "r" + std::to_string(i)));
+  }
+  options_.jobs = 2;
+  const std::vector<JobOutcome> out = runJobs(jobs, options_);
+  ASSERT_EQ(out.size(), 4u);
+  for (int i = 0; i < 4; ++i) {
+    EXPECT_EQ(out[i].id, "j" + std::to_string(i));
+    EXPECT_TRUE(out[i].ok) << out[i].message;
+    EXPECT_FALSE(out[i].skipped);
+    EXPECT_EQ(out[i].exit_code, 0);
+    EXPECT_TRUE(fs::is_directory(dir_ / ("r" + std::to_string(i))));
+  }
+}
+
+TEST_F(JobRunnerTest, FailureKeepsTheLastStderrLinesAndTheOthersGoOn) {
+  std::vector<Job> jobs = {
+      shJob("bad",
+            "echo noise on stdout; for i in 1 2 3 4 5 6 7 8; do echo line$i >&2; done; "
+            "echo 'cosim run: configuration error: ego.lane: allowed 0..3' >&2; exit 2"),
+      shJob("good", "mkdir '" + (dir_ / "good").string() + "'", "good"),
+      shJob("no_result", "true", "never_written"), shJob("killed", "kill -9 $$")};
+  options_.jobs = 1;
+  options_.message_lines = 3;
+  const std::vector<JobOutcome> out = runJobs(jobs, options_);
+  ASSERT_EQ(out.size(), 4u);
+  EXPECT_FALSE(out[0].ok);
+  EXPECT_EQ(out[0].exit_code, 2);
+  EXPECT_NE(out[0].message.find("ego.lane: allowed 0..3"), std::string::npos) << out[0].message;
+  EXPECT_NE(out[0].message.find("line8"), std::string::npos) << out[0].message;
+  EXPECT_EQ(out[0].message.find("line6"), std::string::npos) << "only the last 3 lines";
+  EXPECT_EQ(out[0].message.find("stdout"), std::string::npos) << "stdout is not the message";
+  EXPECT_TRUE(out[1].ok) << out[1].message;
+  EXPECT_FALSE(out[2].ok) << "exit 0 without a result is a failure";
+  EXPECT_NE(out[2].message.find("never_written"), std::string::npos) << out[2].message;
+  EXPECT_FALSE(out[3].ok);
+  EXPECT_EQ(out[3].exit_code, 128 + SIGKILL);
+  EXPECT_NE(out[3].message.find("SIGKILL"), std::string::npos) << out[3].message;
+}
+
+TEST_F(JobRunnerTest, FinishedJobsAreSkipped) {
+  fs::create_directories(dir_ / "done");
+  const fs::path marker = dir_ / "ran";
+  std::vector<Job> jobs = {shJob("done", "touch '" + marker.string() + "'", "done")};
+  const std::vector<JobOutcome> out = runJobs(jobs, options_);
+  ASSERT_EQ(out.size(), 1u);
+  EXPECT_TRUE(out[0].ok);
+  EXPECT_TRUE(out[0].skipped);
+  EXPECT_FALSE(fs::exists(marker)) << "a finished job must not run again";
+}
+
+TEST_F(JobRunnerTest, NeverMoreWorkersThanTheLimit) {
+  // Each job registers itself in a directory while it runs; the peak count is recorded.
+  const fs::path active = dir_ / "active";
+  const fs::path peak = dir_ / "peak";
+  fs::create_directories(active);
+  fs::create_directories(peak);
+  std::vector<Job> jobs;
+  for (int i = 0; i < 6; ++i) {
+    const std::string id = "p" + std::to_string(i);
+    const std::string script = "touch '" + (active / id).string() + "'; sleep 0.3; n=$(ls '" +
+                               active.string() + "' | wc -l); touch '" + (peak / id).string() +
+                               ".'$n; rm '" + (active / id).string() + "'";
+    jobs.push_back(shJob(id, script));
+  }
+  options_.jobs = 2;
+  const auto t0 = std::chrono::steady_clock::now();
+  const std::vector<JobOutcome> out = runJobs(jobs, options_);
+  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  for (const JobOutcome& o : out) EXPECT_TRUE(o.ok) << o.id << ": " << o.message;
+  int max_seen = 0;
+  for (const auto& e : fs::directory_iterator(peak)) {
+    const std::string name = e.path().filename().string();
+    max_seen = std::max(max_seen, std::stoi(name.substr(name.find('.') + 1)));
+  }
+  EXPECT_LE(max_seen, 2);
+  EXPECT_EQ(max_seen, 2) << "two workers should have overlapped";
+  // Six 0.3 s jobs, at most two at a time: at least 0.9 s (the overlap is checked above; an
+  // upper bound would make the test depend on the machine's load).
+  EXPECT_GT(s, 0.85);
+}
+
+TEST_F(JobRunnerTest, LogDirKeepsStdoutAndStderr) {
+  options_.log_dir = dir_ / "logs";
+  std::vector<Job> jobs = {shJob("a/b", "echo out; echo err >&2")};
+  const std::vector<JobOutcome> out = runJobs(jobs, options_);
+  ASSERT_TRUE(out[0].ok);
+  std::ifstream o(dir_ / "logs" / "a_b.out"), e(dir_ / "logs" / "a_b.err");
+  std::string line;
+  ASSERT_TRUE(std::getline(o, line));
+  EXPECT_EQ(line, "out");
+  ASSERT_TRUE(std::getline(e, line));
+  EXPECT_EQ(line, "err");
+}
+
+TEST_F(JobRunnerTest, ProgressLineIsRedrawnAndShowsTheCount) {
+  std::ostringstream progress;
+  options_.progress = &progress;
+  std::vector<Job> jobs = {shJob("x", "true"), shJob("y", "exit 1")};
+  runJobs(jobs, options_);
+  const std::string text = progress.str();
+  EXPECT_NE(text.find('\r'), std::string::npos);
+  EXPECT_NE(text.find("2/2 done"), std::string::npos) << text;
+  EXPECT_NE(text.find("job y failed (exit 1)"), std::string::npos) << text;
+}
+
+TEST_F(JobRunnerTest, DuplicateIdsAndBadOptionsAreRejected) {
+  std::vector<Job> jobs = {shJob("same", "true"), shJob("same", "true")};
+  EXPECT_THROW(runJobs(jobs, options_), std::runtime_error);
+  options_.jobs = -1;
+  EXPECT_THROW(runJobs({}, options_), std::invalid_argument);
+}
+
+TEST_F(JobRunnerTest, StaleStagingOfADeadWriterIsRemoved) {
+  const fs::path target = dir_ / "run";
+  // What RunDirectory stages for `target` in this (live) process...
+  {
+    RunDirectory live(target);
+    ASSERT_TRUE(fs::is_directory(live.file("")));
+    EXPECT_EQ(removeStaleStaging(target), 0) << "a live writer's staging stays";
+    EXPECT_TRUE(fs::is_directory(live.file("")));
+    // ... and the same name with the pid of a process that has exited.
+    pid_t dead = ::fork();
+    if (dead == 0) ::_exit(0);
+    int status = 0;
+    ::waitpid(dead, &status, 0);
+    std::string name = live.file("").parent_path().filename().string();
+    name = name.substr(0, name.rfind('-') + 1) + std::to_string(dead);
+    fs::create_directories(dir_ / name / "sub");
+    fs::create_directories(dir_ / (name + ".old"));
+    fs::create_directories(dir_ / ".other.partial-1");  // another target's: untouched
+    EXPECT_EQ(removeStaleStaging(target), 2);
+    EXPECT_FALSE(fs::exists(dir_ / name));
+    EXPECT_TRUE(fs::exists(dir_ / ".other.partial-1"));
+    EXPECT_TRUE(fs::is_directory(live.file("")));
+  }
+}
+
+TEST_F(JobRunnerTest, SigtermStopsTheWorkersAndMarksTheRestInterrupted) {
+  std::vector<Job> jobs;
+  for (int i = 0; i < 4; ++i)
+    jobs.push_back(shJob("s" + std::to_string(i), "exec sleep 20", "never" + std::to_string(i)));
+  options_.jobs = 2;
+  std::thread killer([] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    ::kill(::getpid(), SIGTERM);
+  });
+  const auto t0 = std::chrono::steady_clock::now();
+  const std::vector<JobOutcome> out = runJobs(jobs, options_);
+  killer.join();
+  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_LT(s, 5.0) << "the workers should have been stopped";
+  for (const JobOutcome& o : out) {
+    EXPECT_FALSE(o.ok);
+    EXPECT_TRUE(o.interrupted) << o.id;
+  }
+  EXPECT_NE(out[3].message.find("not started"), std::string::npos) << out[3].message;
+}
+
+}  // namespace
+}  // namespace canyon::cosim

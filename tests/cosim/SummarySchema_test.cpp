@@ -1,0 +1,117 @@
+// docs/summary.schema.json against real summaries (the committed results of `cosim run` and
+// `cosim import`) and against summaries it must reject. Fresh runs' summaries are checked in
+// Sweep_integration_test.cpp.
+#include <gtest/gtest.h>
+
+#include <string>
+#include <vector>
+
+#include "cosim/JsonValue.h"
+#include "tests/cosim/JsonSchemaCheck.h"
+
+namespace canyon::cosim {
+namespace {
+
+using testing::schemaErrors;
+
+const std::string kSchema = CANYON_SOURCE_DIR "/docs/summary.schema.json";
+
+std::string joined(const std::vector<std::string>& v) {
+  std::string out;
+  for (const std::string& s : v) out += s + "\n";
+  return out;
+}
+
+JsonValue parse(const std::string& text) {
+  return JsonValue::parse(text, "test");
+}
+
+// A summary with every key the run and the tracker write, ukf/vpchat/vochat included.
+const char* kFull = R"({
+  "steps": 250, "end": "completed",
+  "ego_lateral_offset_abs_m": {"p50": 0.004, "p80": 0.02, "p95": 0.02, "mean": 0.009},
+  "ego_heading_deviation_abs_deg": {"p50": 0.06, "p80": 0.16, "p95": 0.22, "mean": 0.08},
+  "channel": {
+    "los_blocked_fraction": {"front": 0, "back": 0.1, "right": 0, "left": 0, "all_arrays": 0},
+    "paths_per_step_median": {"front": 8, "back": 7, "right": 7.5, "left": 7},
+    "strongest_path_snr_db": {"min": 31.9, "median": 42.8, "max": 49.2}},
+  "orientation_mode": "true_for_evaluation",
+  "position_error_m": {
+    "wls": {"p50": 0.1, "p80": 0.2, "p95": 0.4, "mean": 0.15},
+    "ekf": {"p50": 0.1, "p80": 0.2, "p95": 0.4, "mean": 0.15},
+    "ukf": {"p50": 0.1, "p80": 0.2, "p95": 0.4, "mean": 0.15},
+    "vpchat": {"p50": 0.1, "p80": 0.2, "p95": 0.4, "mean": 0.15}},
+  "orientation_error_deg": {"vochat": {"p50": 0.5, "p80": 1, "p95": 2, "mean": 0.7}},
+  "channel_error": {
+    "delay_ns": {"p50": 0.1, "p80": 36, "p95": 43}, "aoa_az_deg": {"p50": 1, "p80": 30, "p95": 106},
+    "aoa_el_deg": {"p50": 0.1, "p80": 2, "p95": 6}, "aod_az_deg": {"p50": 0.1, "p80": 4, "p95": 14},
+    "aod_el_deg": {"p50": 0.1, "p80": 2, "p95": 6}, "matched_paths": 1308,
+    "strong_paths": {"delay_ns": {"p50": 0.1, "p80": 41, "p95": 44}},
+    "weak_paths": null},
+  "track": {"no_fix_steps": 0, "losses": 2, "reacquisitions": 2},
+  "timing_ms_per_step": {"raytrace": 0.3, "radio": 1.7, "fmomp": 21.9, "localization": 0.04,
+                         "nets": 1.2, "sumo": 0.47, "driver": 0.004, "total": 26.5}
+})";
+
+class SummarySchema : public ::testing::Test {
+ protected:
+  JsonValue schema_ = JsonValue::readFile(kSchema);
+};
+
+TEST_F(SummarySchema, IsADraft07Schema) {
+  ASSERT_TRUE(schema_.isObject());
+  EXPECT_EQ(schema_.get("$schema")->string(), "http://json-schema.org/draft-07/schema#");
+  // Every top-level key is documented.
+  for (const auto& [key, sub] : schema_.get("properties")->members())
+    EXPECT_NE(sub.get("description"), nullptr) << key;
+}
+
+TEST_F(SummarySchema, CommittedRunAndImportSummariesAreValid) {
+  for (const char* f : {"/results/default-run/summary.json", "/results/ds1-import/summary.json"}) {
+    const JsonValue summary = JsonValue::readFile(std::string(CANYON_SOURCE_DIR) + f);
+    const std::vector<std::string> errors = schemaErrors(schema_, summary);
+    EXPECT_TRUE(errors.empty()) << f << ":\n" << joined(errors);
+  }
+}
+
+TEST_F(SummarySchema, AcceptsEveryEstimatorAndTrackerOffSummaries) {
+  EXPECT_TRUE(schemaErrors(schema_, parse(kFull)).empty())
+      << joined(schemaErrors(schema_, parse(kFull)));
+  // Tracker off: no estimator keys at all.
+  const JsonValue off = parse(R"({"steps": 10, "end": "ego_collided", "end_message": "x",
+    "channel": {"los_blocked_fraction": {"front": 1, "back": 1, "right": 1, "left": 1,
+                                         "all_arrays": 1},
+                "paths_per_step_median": {"front": 0, "back": 0, "right": 0, "left": 0}},
+    "timing_ms_per_step": {"raytrace": 0.3, "radio": 1.7, "total": 2}})");
+  EXPECT_TRUE(schemaErrors(schema_, off).empty()) << joined(schemaErrors(schema_, off));
+}
+
+TEST_F(SummarySchema, RejectsUnknownKeysWrongTypesAndMissingKeys) {
+  struct Case {
+    const char* what;
+    std::string from, to;  ///< replace `from` by `to` in kFull
+  };
+  const std::vector<Case> cases = {
+      {"unknown top-level key", R"("steps": 250,)", R"("steps": 250, "stepz": 1,)"},
+      {"unknown estimator", R"("vpchat": {"p50")", R"("foo": {"p50")"},
+      {"missing percentile", R"("p50": 0.5, "p80": 1, )", R"("p50": 0.5, )"},
+      {"steps as text", R"("steps": 250)", R"("steps": "250")"},
+      {"fraction above 1", R"("back": 0.1)", R"("back": 1.5)"},
+      {"unknown end", R"("end": "completed")", R"("end": "finished")"},
+      {"negative error", R"("mean": 0.7)", R"("mean": -0.7)"},
+      {"missing timing total", R"(, "total": 26.5)", ""},
+      {"unknown timing stage", R"("nets": 1.2)", R"("gpu": 1.2)"},
+  };
+  for (const Case& c : cases) {
+    std::string text = kFull;
+    const std::size_t at = text.find(c.from);
+    ASSERT_NE(at, std::string::npos) << c.what;
+    text.replace(at, c.from.size(), c.to);
+    EXPECT_FALSE(schemaErrors(schema_, parse(text)).empty()) << c.what << " was accepted";
+  }
+  const JsonValue no_steps = parse(R"({"channel": {}, "timing_ms_per_step": {"total": 1}})");
+  EXPECT_FALSE(schemaErrors(schema_, no_steps).empty());
+}
+
+}  // namespace
+}  // namespace canyon::cosim
