@@ -5,6 +5,8 @@
 #include <cstdio>
 #include <numeric>
 
+#include "cosim/JsonValue.h"
+
 namespace canyon::cosim {
 
 Json& Json::operator[](const std::string& key) {
@@ -29,25 +31,6 @@ double Json::number() const {
   return d ? *d : NAN;
 }
 
-namespace {
-void escape(const std::string& s, std::string* out) {
-  out->push_back('"');
-  for (char c : s) {
-    if (c == '"' || c == '\\') {
-      out->push_back('\\');
-      out->push_back(c);
-    } else if (static_cast<unsigned char>(c) < 0x20) {
-      char buf[8];
-      std::snprintf(buf, sizeof buf, "\\u%04x", c);
-      *out += buf;
-    } else {
-      out->push_back(c);
-    }
-  }
-  out->push_back('"');
-}
-}  // namespace
-
 void Json::dumpTo(std::string* out, int indent, int depth) const {
   if (std::holds_alternative<std::monostate>(value_)) {
     *out += "null";
@@ -64,7 +47,7 @@ void Json::dumpTo(std::string* out, int indent, int depth) const {
   } else if (const bool* b = std::get_if<bool>(&value_)) {
     *out += *b ? "true" : "false";
   } else if (const std::string* s = std::get_if<std::string>(&value_)) {
-    escape(*s, out);
+    appendJsonString(*s, out);
   } else {
     const Members& m = std::get<Members>(value_);
     if (m.empty()) {
@@ -75,7 +58,7 @@ void Json::dumpTo(std::string* out, int indent, int depth) const {
     size_t i = 0;
     for (const auto& [key, value] : m) {
       out->append(static_cast<size_t>(indent * (depth + 1)), ' ');
-      escape(key, out);
+      appendJsonString(key, out);
       *out += ": ";
       value.dumpTo(out, indent, depth + 1);
       *out += ++i < m.size() ? ",\n" : "\n";

@@ -179,7 +179,9 @@ class Parser {
   std::size_t pos_ = 0;
 };
 
-void escapeTo(const std::string& s, std::string* out) {
+}  // namespace
+
+void appendJsonString(const std::string& s, std::string* out) {
   out->push_back('"');
   for (char c : s) {
     if (c == '"' || c == '\\') {
@@ -199,8 +201,6 @@ void escapeTo(const std::string& s, std::string* out) {
   }
   out->push_back('"');
 }
-
-}  // namespace
 
 std::string formatNumber(double v) {
   if (!std::isfinite(v)) return "null";
@@ -284,7 +284,7 @@ void JsonValue::dumpTo(std::string* out, int indent, int depth) const {
       *out += formatNumber(number_);
       return;
     case Type::kString:
-      escapeTo(string_, out);
+      appendJsonString(string_, out);
       return;
     case Type::kArray: {
       // Arrays of scalars stay on one line.
@@ -305,7 +305,7 @@ void JsonValue::dumpTo(std::string* out, int indent, int depth) const {
       for (std::size_t i = 0; i < members_.size(); ++i) {
         if (i) out->push_back(',');
         newline(depth + 1);
-        escapeTo(members_[i].first, out);
+        appendJsonString(members_[i].first, out);
         out->append(indent > 0 ? ": " : ":");
         members_[i].second.dumpTo(out, indent, depth + 1);
       }

@@ -70,5 +70,7 @@ class JsonValue {
 
 /// Shortest text that reads back to the same double ("0.2", "60", "1e-06"); "null" for NaN/inf.
 std::string formatNumber(double v);
+/// Appends `s` as a quoted JSON string (escapes ", \, newline, tab, control characters).
+void appendJsonString(const std::string& s, std::string* out);
 
 }  // namespace canyon::cosim
