@@ -11,6 +11,8 @@
 #include <stdexcept>
 #include <system_error>
 
+#include "channel/radio/BeamPlan.h"
+#include "channel/radio/Ura.h"
 #include "cosim/CoSimulation.h"
 #include "cosim/JobRunner.h"
 #include "cosim/SeedSequence.h"
@@ -149,6 +151,38 @@ StartRange egoStartRange(const CosimConfig& config) {
   return {std::min(x0, x1), std::max(x0, x1)};
 }
 
+StartRange egoCoveredStartRange(const CosimConfig& config) {
+  const StartRange lane = egoStartRange(config);
+  const NetLane net =
+      readNetLane(config.scenario.net_file, config.scenario.edge_id, config.ego.lane);
+  const driver::LanePolyline line(net.shape_m);
+  const double v_mps = std::max(config.ego.speed_kmh / 3.6, net.speed_mps);
+  const double travel_m = v_mps * config.run.duration_s;
+  const double sector_rad = radio::InitialAccessBeamOptions{}.bs_az_max_rad;
+  const Eigen::Vector2d bs = config.bs.position_world_m.head<2>();
+  auto covered = [&](double s) {
+    const Eigen::Vector2d d = line.pointAt(s) - bs;
+    return std::abs(radio::wrapToPi(std::atan2(d.y(), d.x()) - config.bs.boresight_az_world_rad)) <=
+           sector_rad;
+  };
+  // Scan the lane's start positions in 0.1 m steps; both ends of the run must be covered
+  // (the sector is convex, so the whole run then is).
+  double lo = NAN, hi = NAN;
+  for (double s = 0.0; s + travel_m <= line.length(); s += 0.1) {
+    const double x = line.pointAt(s).x();
+    if (x < lane.min_x_m || x > lane.max_x_m) continue;
+    if (!covered(s) || !covered(s + travel_m)) continue;
+    if (std::isnan(lo)) lo = x;
+    hi = x;
+  }
+  if (std::isnan(lo))
+    throw ConfigError("no start on lane " + std::to_string(config.ego.lane) + " keeps a run of " +
+                      formatX(travel_m) +
+                      " m inside the BS sector; shorten run.duration_s or give --start-x-min "
+                      "and --start-x-max");
+  return {std::min(lo, hi), std::max(lo, hi)};
+}
+
 DatasetPlan planDataset(const DatasetRequest& request) {
   std::string why;
   if (!request.IsValid(&why)) throw ConfigError(why);
@@ -163,8 +197,12 @@ DatasetPlan planDataset(const DatasetRequest& request) {
   const CosimConfig base =
       loadCosimConfig(request.config_file, request.overrides, &plan.effective_ini);
   const StartRange range = egoStartRange(base);
-  plan.start_x_min_m = std::isnan(request.start_x_min_m) ? range.min_x_m : request.start_x_min_m;
-  plan.start_x_max_m = std::isnan(request.start_x_max_m) ? range.max_x_m : request.start_x_max_m;
+  // Default: where the BS sector covers the whole run; explicit bounds may use the whole lane.
+  const bool explicit_range =
+      !std::isnan(request.start_x_min_m) || !std::isnan(request.start_x_max_m);
+  const StartRange fallback = explicit_range ? range : egoCoveredStartRange(base);
+  plan.start_x_min_m = std::isnan(request.start_x_min_m) ? fallback.min_x_m : request.start_x_min_m;
+  plan.start_x_max_m = std::isnan(request.start_x_max_m) ? fallback.max_x_m : request.start_x_max_m;
   const std::string allowed = ": allowed [" + formatX(range.min_x_m) + ", " +
                               formatX(range.max_x_m) + "] m (the whole run stays on lane " +
                               std::to_string(base.ego.lane) + ")";

@@ -56,6 +56,11 @@ struct StartRange {
   double max_x_m = 0.0;
 };
 StartRange egoStartRange(const CosimConfig& config);
+/// The part of egoStartRange() whose whole run stays inside the BS sector (|az| <= the
+/// initial-access sector's bs_az_max_rad from the BS boresight): where the BS's beams and the
+/// tracker's AoD dictionary reach the ego, as in the paper's trajectories (the authors' ds1
+/// runs x = 122..153 m in front of the BS at x = 120 m). Throws ConfigError when empty.
+StartRange egoCoveredStartRange(const CosimConfig& config);
 
 /// Validates `request` and plans its trajectories (deterministic: the same request gives the
 /// same seeds and starts). Throws ConfigError naming the option or key and its allowed range.
