@@ -39,11 +39,15 @@ bool CosimConfig::IsValid(std::string* why) const {
     if (why) *why = "radio: " + sub_why;
     return false;
   }
-  if (tracker.enabled && tracker.orientation == "estimated") {
+  if (!odometry.IsValid(&sub_why)) {
+    if (why) *why = sub_why;
+    return false;
+  }
+  if (tracker.enabled && tracker.orientation == "estimated" && tracker.vochat_model.empty()) {
     if (why)
       *why =
-          "tracker.orientation = estimated: no orientation tracker (VO-ChAT) is in the loop "
-          "yet; choose true_for_evaluation or none";
+          "tracker.orientation = estimated needs tracker.vochat_model (a VO-ChAT model from "
+          "`cosim train vo`); or choose the evaluation modes true_for_evaluation / none";
     return false;
   }
   std::string driver_why;
@@ -88,6 +92,10 @@ ConfigSchema makeConfigSchema(CosimConfig* c) {
   s.addDouble("traffic.min_gap_m", &c->traffic.min_gap_m, "SUMO minGap [m]", R{0, 50});
   s.addBool("traffic.lane_changes", &c->traffic.lane_changes,
             "background vehicles may change lanes");
+  s.addDouble("traffic.lane_change_rate_per_s", &c->traffic.lane_change_rate_per_s,
+              "random lane changes: rate per background vehicle [1/s] (0 = none)", R{0, 1});
+  s.addDouble("traffic.lane_change_duration_s", &c->traffic.lane_change_duration_s,
+              "duration of a background lane change when any are on [s] (0 = one step)", R{0, 10});
   s.addDouble("traffic.ego_clearance_m", &c->traffic.ego_clearance_m,
               "free distance around the ego's start on its lane [m]", R{0, 200});
 
@@ -183,6 +191,21 @@ ConfigSchema makeConfigSchema(CosimConfig* c) {
               "AoA compensation: estimated (orientation tracker), or the evaluation modes "
               "true_for_evaluation / none",
               {"estimated", "true_for_evaluation", "none"});
+  s.addBool("tracker.ukf", &c->tracker.ukf, "run the UKF baseline (Bader et al.) with odometry");
+  s.addPath("tracker.vochat_model", &c->tracker.vochat_model,
+            "VO-ChAT model file (cosim train vo); empty: no orientation net");
+  s.addPath("tracker.vpchat_model", &c->tracker.vpchat_model,
+            "VP-ChAT model file (cosim train vp); empty: no position correction net");
+  s.addBool("tracker.back_lobe_resolution", &c->tracker.back_lobe_resolution,
+            "mirror paths an array receives through its back lobe (seen by the opposite array)");
+
+  OdometryOptions& od = c->odometry;
+  s.addBool("odometry.enabled", &od.enabled, "give the receiver odometer (and gyroscope) data");
+  s.addDouble("odometry.speed_sd_mps", &od.speed_sd_mps, "odometer speed noise sigma [m/s]",
+              R{0, 10});
+  s.addBool("odometry.gyroscope", &od.gyroscope, "also give a gyroscope yaw rate");
+  s.addDouble("odometry.gyro_sd_radps", &od.gyro_sd_radps, "gyroscope noise sigma [rad/s]",
+              R{0, 1});
   return s;
 }
 
@@ -194,6 +217,7 @@ CosimConfig loadCosimConfig(const std::string& ini_file, const std::vector<std::
   // One carrier and one seed for the whole run.
   config.raytrace.carrier_hz = config.radio.carrier_hz;
   config.radio.seed = streamSeed(config.run.seed, kRadioStream);
+  config.odometry.seed = streamSeed(config.run.seed, kOdometryStream);
   std::string why;
   if (!config.IsValid(&why))
     throw ConfigError((ini_file.empty() ? std::string("configuration") : ini_file) + ": " + why);

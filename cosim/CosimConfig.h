@@ -7,6 +7,7 @@
 #include "channel/radio/ArrayLayout.h"
 #include "channel/radio/RadioOptions.h"
 #include "cosim/ConfigSchema.h"
+#include "cosim/OdometrySynthesizer.h"
 #include "cosim/TrafficOptions.h"
 #include "driver_model/LookaheadDriver.h"
 
@@ -15,7 +16,8 @@
 //   [ego] EgoOptions, [driver] driver::LookaheadDriverOptions, [bs] radio::BsArray,
 //   [ego_arrays] radio::EgoArrayLayout, [raytrace] channel::ImageMethodTracerOptions,
 //   [radio] radio::RadioOptions (its seed comes from run.seed; the ray tracer's carrier from
-//   radio.carrier_hz).
+//   radio.carrier_hz), [tracker] TrackerLoopOptions, [odometry] OdometryOptions (its seed
+//   from run.seed).
 namespace canyon::cosim {
 
 /// [tracker]: the receiver side of the loop.
@@ -25,6 +27,13 @@ struct TrackerLoopOptions {
   /// or the evaluation modes "true_for_evaluation" (the true heading, for evaluation only) and
   /// "none" (no compensation).
   std::string orientation = "estimated";
+  bool ukf = true;  ///< run the UKF baseline (needs [odometry]) next to WLS and the EKF
+  /// Trained VO-ChAT / VP-ChAT models (`cosim train`); empty: not in the loop. orientation =
+  /// estimated needs the VO-ChAT model.
+  std::string vochat_model;
+  std::string vpchat_model;
+  /// Mirror paths received through an array's back lobe (tracker/BackLobeResolver.h).
+  bool back_lobe_resolution = true;
 };
 
 struct CosimConfig {
@@ -39,6 +48,7 @@ struct CosimConfig {
   channel::ImageMethodTracerOptions raytrace;
   radio::RadioOptions radio;
   TrackerLoopOptions tracker;
+  OdometryOptions odometry;
 
   /// Checks every struct; the message names the key and the allowed range.
   bool IsValid(std::string* why) const;

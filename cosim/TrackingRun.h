@@ -2,6 +2,7 @@
 
 #include <filesystem>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "channel/PathSource.h"
@@ -10,12 +11,15 @@
 #include "cosim/ChannelStage.h"
 #include "cosim/CosimConfig.h"
 #include "cosim/Json.h"
+#include "cosim/OdometrySynthesizer.h"
 #include "cosim/ReceiverLoop.h"
+#include "cosim/TrajectoryRecord.h"
 
 // The channel and tracking part of a run, shared by `cosim run` (paths from the ray tracer) and
 // `cosim import` (recorded paths): per step, true paths -> measurements of the receiver's beams
-// -> tracker -> next beams; records (paths.csv, radio.csv, tracking.csv) and the metrics of
-// summary.json. Truth (the snapshot, the paths) is used here for records and metrics only.
+// -> tracker -> next beams; records (paths.csv, radio.csv, tracking.csv, records.h5) and the
+// metrics of summary.json. Truth (the snapshot, the paths) is used here for records and metrics
+// only.
 namespace canyon::cosim {
 
 class TrackingRun {
@@ -26,24 +30,38 @@ class TrackingRun {
   ~TrackingRun();
 
   void step(const channel::TrafficSnapshot& snapshot);
-  /// Adds channel, channel_error, position_error_m, track and the stage timings to `summary`.
-  void finish(Json* summary);
+  /// Adds channel, channel_error, position_error_m, track and the stage timings to `summary`,
+  /// and writes records.h5 (the trajectory record, docs/dataset.md) with `end`, how the run
+  /// ended (RunEnd as text).
+  void finish(Json* summary, const std::string& end = "completed");
+
+  /// Truth and estimates of every step so far (what records.h5 holds).
+  const TrajectoryRecord& record() const { return record_; }
 
  private:
   tracker::OrientationInput orientationFor(const channel::TrafficSnapshot& snapshot) const;
+  /// The truth half of a record step (pose, clock error, LOS flags, true paths).
+  TrajectoryStep truthStep(const channel::TrafficSnapshot& snapshot) const;
+  /// Adds the receiver's estimates of this step to `out`.
+  void addEstimates(const ReceiverStepResult& r, const tracker::Odometry& odometry,
+                    TrajectoryStep* out);
 
   CosimConfig config_;
   radio::BsArray bs_;
   ChannelStage channel_;
   ChannelRecorder channel_recorder_;
   std::unique_ptr<ReceiverLoop> receiver_;
+  std::filesystem::path record_dir_;
+  TrajectoryRecord record_;
+  OdometrySynthesizer odometry_;
   ChannelErrors channel_errors_;
   std::FILE* tracking_ = nullptr;
   std::vector<ChannelStepStats> stats_;
   std::vector<double> best_snr_db_;
-  std::vector<double> wls_error_m_, ekf_error_m_;
+  std::vector<double> wls_error_m_, ekf_error_m_, ukf_error_m_, vpchat_error_m_;
+  std::vector<double> vochat_error_deg_;
   int steps_ = 0, no_fix_steps_ = 0;
-  double raytrace_ms_ = 0, radio_ms_ = 0, fmomp_ms_ = 0, localization_ms_ = 0;
+  double raytrace_ms_ = 0, radio_ms_ = 0, fmomp_ms_ = 0, localization_ms_ = 0, nets_ms_ = 0;
 };
 
 }  // namespace canyon::cosim

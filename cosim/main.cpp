@@ -1,6 +1,7 @@
 // cosim: the command line. Every subcommand reads a scenario .ini (--config), takes --set
 // key=value overrides and writes into --out DIR. Errors become one message and a non-zero exit.
 #include <cstdio>
+#include <cstdlib>
 #include <exception>
 #include <iostream>
 #include <string>
@@ -10,9 +11,13 @@
 #include <boost/program_options.hpp>
 
 #include "cosim/CosimConfig.h"
+#include "cosim/DatasetCommand.h"
 #include "cosim/ImportCommand.h"
+#include "cosim/ReportCommand.h"
 #include "cosim/RunCommand.h"
+#include "cosim/SweepCommand.h"
 #include "cosim/TraceCommand.h"
+#include "cosim/TrainCommand.h"
 
 namespace po = boost::program_options;
 using namespace canyon::cosim;
@@ -29,6 +34,13 @@ const char* kUsage =
     "  run     one closed-loop run of a scenario\n"
     "  import  replay an external ray-traced trajectory through the radio (and tracker)\n"
     "  trace   the traced paths of one ego pose (CSV on stdout, optional PNG top view)\n"
+    "  dataset N trajectories (truth + estimates) into one HDF5 file (docs/dataset.md)\n"
+    "  sweep   a grid of runs over speed, lane, density, truck share, seed (local or a job list)\n"
+    "  run-job one job of a job list (`cosim sweep --emit-jobs`), e.g. as a Slurm array task\n"
+    "  merge   a sweep's summaries into DIR/sweep.csv and DIR/sweep.json\n"
+    "  report  DIR/report.md with tables and plots of a sweep or a run directory\n"
+    "  train   train VO-ChAT / VP-ChAT on a dataset (`cosim train vo|vp --data F.h5 --out M`)\n"
+    "  evaluate-nets  the trained nets on a dataset's test trajectories vs WLS / EKF / UKF\n"
     "\n"
     "`cosim <command> --help` lists the command's options.\n";
 
@@ -109,6 +121,35 @@ int traceCmd(int argc, char** argv) {
   return 0;
 }
 
+int datasetCmd(int argc, char** argv) {
+  CommonArgs a;
+  DatasetRequest r;
+  std::string out;
+  po::options_description desc("cosim dataset");
+  addCommon(&desc, &a, false);
+  desc.add_options()("out", po::value<std::string>(&out), "the dataset file FILE.h5 (written)")(
+      "trajectories", po::value<int>(&r.num_trajectories)->default_value(32),
+      "number of trajectories N, [1, 9999]")(
+      "test-trajectories", po::value<int>(&r.num_test_trajectories)->default_value(-1),
+      "the last K trajectories are the test split, [0, N] (default N / 4: 8 of 32)")(
+      "jobs,j", po::value<int>(&r.jobs)->default_value(0),
+      "parallel worker processes (0 = the number of cores)")(
+      "start-x-min", po::value<double>(&r.start_x_min_m),
+      "lowest ego.start_x_m [m] (default: the lane's start + 5 m)")(
+      "start-x-max", po::value<double>(&r.start_x_max_m),
+      "highest ego.start_x_m [m] (default: the run still ends 5 m before the lane's end)");
+  if (!parse(argc, argv, desc, "dataset",
+             "\nEach trajectory is one `cosim run` (own run.seed, random ego.start_x_m) in a "
+             "worker process,\ninto FILE.h5.partial.d/; a rerun reuses finished trajectories. "
+             "Layout: docs/dataset.md.\n"))
+    return 0;
+  r.config_file = a.config;
+  r.overrides = a.sets;
+  r.out_file = out;
+  runDataset(r);
+  return 0;
+}
+
 int importCmd(int argc, char** argv) {
   CommonArgs a;
   ImportRequest request;
@@ -128,6 +169,115 @@ int importCmd(int argc, char** argv) {
   return 0;
 }
 
+int sweepCmd(int argc, char** argv) {
+  CommonArgs a;
+  SweepRequest r;
+  po::options_description desc("cosim sweep");
+  addCommon(&desc, &a, true);
+  desc.add_options()("speeds", po::value<std::string>(&r.speeds),
+                     "ego desired speeds [km/h] V1,V2,... -> ego.speed_kmh")(
+      "lanes", po::value<std::string>(&r.lanes), "ego lanes L1,L2,... -> ego.lane")(
+      "densities", po::value<std::string>(&r.densities),
+      "traffic densities [veh/km/lane] -> traffic.density_veh_per_km_per_lane")(
+      "truck-shares", po::value<std::string>(&r.truck_shares),
+      "truck shares [0, 1] -> traffic.truck_share")("seeds", po::value<std::string>(&r.seeds),
+                                                    "seeds S1,S2,... -> run.seed")(
+      "axis", po::value<std::vector<std::string>>(&r.extra_axes)->composing(),
+      "any other key as an axis: --axis KEY=V1,V2,... (repeatable)")(
+      "jobs,j", po::value<int>(&r.jobs)->default_value(0),
+      "parallel worker processes (0 = the number of cores)")(
+      "emit-jobs", po::value<std::string>(&r.emit_jobs),
+      "write the job list to FILE (for `cosim run-job`) and run nothing");
+  if (!parse(argc, argv, desc, "sweep",
+             "\nJobs go to DIR/jobs/<id>/; finished jobs are skipped "
+             "on a rerun. See docs/sweeps.md.\n"))
+    return 0;
+  r.config = a.config;
+  r.sets = a.sets;
+  r.out = a.out;
+  return runSweep(r);
+}
+
+int runJobCmd(int argc, char** argv) {
+  std::string file;
+  int index = -1;
+  bool count = false;
+  po::options_description desc("cosim run-job");
+  desc.add_options()("help,h", "show this help")("jobs-file", po::value<std::string>(&file),
+                                                 "the job list (cosim sweep --emit-jobs FILE)")(
+      "index", po::value<int>(&index), "the job, 0-based (default: $SLURM_ARRAY_TASK_ID when set)")(
+      "count", po::bool_switch(&count), "print the number of jobs and exit");
+  po::positional_options_description pos;
+  pos.add("jobs-file", 1);
+  po::variables_map vm;
+  po::store(po::command_line_parser(argc, argv).options(desc).positional(pos).run(), vm);
+  if (vm.count("help")) {
+    std::cout << "usage: cosim run-job FILE --index I\n\n" << desc;
+    return 0;
+  }
+  po::notify(vm);
+  if (file.empty()) throw ConfigError("cosim run-job: the job list FILE is required");
+  if (count) {
+    std::cout << readJobList(file).jobs.size() << "\n";
+    return 0;
+  }
+  if (!vm.count("index")) {
+    const char* task = std::getenv("SLURM_ARRAY_TASK_ID");
+    if (!task) throw ConfigError("cosim run-job: --index I is required (or SLURM_ARRAY_TASK_ID)");
+    try {
+      index = std::stoi(task);
+    } catch (const std::exception&) {
+      throw ConfigError(std::string("SLURM_ARRAY_TASK_ID = '") + task + "': not an integer");
+    }
+  }
+  return runJobFromList(file, index, "");
+}
+
+int mergeCmd(int argc, char** argv) {
+  std::string dir;
+  po::options_description desc("cosim merge");
+  desc.add_options()("help,h", "show this help")("dir", po::value<std::string>(&dir),
+                                                 "the sweep directory");
+  po::positional_options_description pos;
+  pos.add("dir", 1);
+  po::variables_map vm;
+  po::store(po::command_line_parser(argc, argv).options(desc).positional(pos).run(), vm);
+  if (vm.count("help")) {
+    std::cout << "usage: cosim merge DIR   (exit 1 when jobs failed or are missing)\n\n" << desc;
+    return 0;
+  }
+  po::notify(vm);
+  if (dir.empty()) throw ConfigError("cosim merge: the sweep directory DIR is required");
+  return mergeSweep(dir).complete() ? 0 : 1;
+}
+
+int reportCmd(int argc, char** argv) {
+  ReportRequest r;
+  std::string dir, script;
+  po::options_description desc("cosim report");
+  desc.add_options()("help,h", "show this help")("dir", po::value<std::string>(&dir),
+                                                 "a sweep directory or a run directory")(
+      "trajectory", po::value<std::string>(&r.trajectory),
+      "job id whose time series is plotted (default: the first finished job)")(
+      "script", po::value<std::string>(&script), "report script (default scripts/report.py)")(
+      "python", po::value<std::string>(&r.python)->default_value(r.python),
+      "python interpreter with matplotlib");
+  po::positional_options_description pos;
+  pos.add("dir", 1);
+  po::variables_map vm;
+  po::store(po::command_line_parser(argc, argv).options(desc).positional(pos).run(), vm);
+  if (vm.count("help")) {
+    std::cout << "usage: cosim report DIR   (writes DIR/report.md and DIR/report/*.png)\n\n"
+              << desc;
+    return 0;
+  }
+  po::notify(vm);
+  if (dir.empty()) throw ConfigError("cosim report: DIR is required");
+  r.dir = dir;
+  r.script = script;
+  return runReport(r);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -143,6 +293,13 @@ int main(int argc, char** argv) {
     if (command == "run") return runCmd(argc - 1, argv + 1);
     if (command == "trace") return traceCmd(argc - 1, argv + 1);
     if (command == "import") return importCmd(argc - 1, argv + 1);
+    if (command == "dataset") return datasetCmd(argc - 1, argv + 1);
+    if (command == "sweep") return sweepCmd(argc - 1, argv + 1);
+    if (command == "run-job") return runJobCmd(argc - 1, argv + 1);
+    if (command == "merge") return mergeCmd(argc - 1, argv + 1);
+    if (command == "report") return reportCmd(argc - 1, argv + 1);
+    if (command == "train") return trainMain(argc - 1, argv + 1);
+    if (command == "evaluate-nets") return evaluateNetsMain(argc - 1, argv + 1);
     std::cerr << "cosim: unknown command '" << command << "'\n\n" << kUsage;
     return kExitUsage;
   } catch (const ConfigError& e) {

@@ -313,7 +313,7 @@ TrainingHistory Trainer::train(OrientationNet& net, const OrientationDataset& da
   VoChat& m = net.impl().module;
   // Normalisation on the training split only: channels over valid paths, headings over the
   // history inputs and the targets together (the same quantity).
-  {
+  if (options_.fit_normalization) {
     const int n = data.size(), g = data.history_length;
     const torch::Tensor ti = indexTensor(train_idx);
     Normalization norm;
@@ -351,7 +351,7 @@ TrainingHistory Trainer::train(PositionNet& net, const PositionDataset& data) co
   std::vector<std::int64_t> train_idx, val_idx;
   split(data.size(), data.group, options_.validation_fraction, options_.seed, &train_idx, &val_idx);
   VpChat& m = net.impl().module;
-  {
+  if (options_.fit_normalization) {
     const int n = data.size(), g = data.history_length;
     const torch::Tensor ti = indexTensor(train_idx);
     Normalization norm;

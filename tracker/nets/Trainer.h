@@ -88,6 +88,9 @@ struct TrainerOptions {
   /// torch::set_num_threads during training (restored afterwards), >= 1. 1 gives bitwise
   /// reproducible runs; more threads may change results in the last bits.
   int num_threads = 1;
+  /// Compute the normalisation on the training split and set it in the net (a fresh net);
+  /// false keeps the net's normalisation (fine-tuning a trained net on more data).
+  bool fit_normalization = true;
   /// Called after every epoch; may be empty.
   std::function<void(const EpochStats&)> on_epoch;
 
