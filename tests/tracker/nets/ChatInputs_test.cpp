@@ -49,10 +49,36 @@ ChatStep makeStep(int t, int selected) {
   return s;
 }
 
-ChatInputs filled(int selected_last) {
-  ChatInputs in;
+/// Gamma steps, the last one selecting `selected_last`. `implied_heading`: VO-ChAT's AoA column
+/// as the LOS-implied heading (the default) or the plain vehicle-frame AoA.
+ChatInputs filled(int selected_last, bool implied_heading = false) {
+  ChatInputsOptions o;
+  o.vo_implied_heading = implied_heading;
+  ChatInputs in(o);
   for (int t = 0; t < kG; ++t) in.push(makeStep(t, t == kG - 1 ? selected_last : t % 4));
   return in;
+}
+
+TEST(ChatInputs, ImpliedHeadingColumnIsTheSaturatedLosHeading) {
+  // A LOS path satisfies theta_v = phi_az + BS boresight + pi - heading, so the column is the
+  // heading itself (saturated); every other column stays the vehicle-frame window's.
+  const ChatInputs plain = filled(2, false);
+  const ChatInputs implied = filled(2, true);
+  const std::optional<ChannelWindow> p = plain.orientationWindow();
+  const std::optional<ChannelWindow> w = implied.orientationWindow();
+  ASSERT_TRUE(p && w);
+  const double boresight = radio::BsArray{}.boresight_az_world_rad;
+  for (Eigen::Index r = 0; r < w->z.rows(); ++r) {
+    const double delta =
+        std::remainder(p->z(r, kZAodAz) + boresight + kPi - p->z(r, kZAoaAz), 2.0 * kPi);
+    EXPECT_NEAR(w->z(r, kZAoaAz),
+                kImpliedHeadingScale_rad * std::tanh(delta / kImpliedHeadingScale_rad), 1e-15);
+    EXPECT_LE(std::abs(w->z(r, kZAoaAz)), kImpliedHeadingScale_rad);
+    for (int c = 0; c < kZColumns; ++c)
+      if (c != kZAoaAz) {
+        EXPECT_EQ(w->z(r, c), p->z(r, c));
+      }
+  }
 }
 
 TEST(ChatInputs, OptionsValidation) {
@@ -156,7 +182,9 @@ TEST(ChatInputs, NoWindowWithoutASelectedArrayOrAPathAtTheLastStep) {
 }
 
 TEST(ChatInputs, PositionWindowCompensatesHeadingAndClockPerStep) {
-  ChatInputs in;
+  ChatInputsOptions o;
+  o.vo_implied_heading = false;  // compare against the vehicle-frame AoA window
+  ChatInputs in(o);
   for (int t = 0; t < kG; ++t) {
     ChatStep s = makeStep(t, 3);
     if (t == 2 || t == 3) s.clock_error_s = std::nan("");  // no fix: borrow the next estimate
