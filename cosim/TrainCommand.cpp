@@ -165,9 +165,10 @@ tracker::nets::TrainerOptions trainerOptions(const TrainRequest& r, int max_epoc
   o.validation_fraction = r.validation_fraction;
   o.seed = r.seed + static_cast<std::uint64_t>(round - 1);
   o.num_threads = r.threads;
-  if (r.history_noise >= 0.0) {
-    o.heading_history_noise_rad = r.history_noise * kDeg;  // vo: deg
-    o.position_history_noise_m = r.history_noise;          // vp: m
+  const double noise = round > 1 && r.finetune_noise >= 0.0 ? r.finetune_noise : r.history_noise;
+  if (noise >= 0.0) {
+    o.heading_history_noise_rad = noise * kDeg;  // vo: deg
+    o.position_history_noise_m = noise;          // vp: m
   }
   // Round 1 fits the normalisation; later rounds fine-tune the same net and keep it.
   o.fit_normalization = round == 1;
@@ -421,6 +422,10 @@ PositionDataset positionSamples(const std::vector<TrajectoryRecord>& records, Ch
           own_history ? replay[i].position_entry : std::optional<Eigen::Vector2d>(s.true_xy_m);
       in.push(std::move(step));
       if (!replay[i].wls_ok) continue;
+      // A fix farther from the truth than the fix gate is no sample: with true entries the gate
+      // in positionSequence() leaves such fixes out already; with own-history entries a lost
+      // track can agree with a wrong fix, and its tens-of-metres target would dominate the MSE.
+      if ((s.true_xy_m - replay[i].wls_m).norm() > in.options().vp_fix_gate_m) continue;
       const std::optional<ChannelWindow> w = in.positionWindow();
       const std::optional<Eigen::MatrixXd> seq = in.positionSequence();
       if (!w || !seq) continue;
@@ -568,10 +573,11 @@ void runEvaluateNets(const EvaluateRequest& r, std::ostream& progress) {
   csv << "trajectory,step,time_s,true_x_m,true_y_m,true_heading_deg,selected_array,"
          "vochat_valid,vochat_heading_deg,orientation_error_deg,prior_orientation_error_deg,"
          "ekf_orientation_error_deg,wls_vochat_err_m,"
-         "wls_true_err_m,wls_none_err_m,ekf_err_m,vpchat_err_m,ukf_err_m,nets_ms\n";
+         "wls_true_err_m,wls_none_err_m,ekf_err_m,vpchat_err_m,vpchat_or_ekf_err_m,ukf_err_m,nets_"
+         "ms\n";
   csv << std::setprecision(9);
-  std::vector<double> orient, orient_prior, orient_ekf, wls_vo, wls_true, wls_none, ekf, vpc, ukf,
-      nets_ms;
+  std::vector<double> orient, orient_prior, orient_ekf, wls_vo, wls_true, wls_none, ekf, vpc,
+      vpc_ekf, ukf, nets_ms;
   int steps = 0;
   const auto err = [](bool ok, const Eigen::Vector2d& est, const Eigen::Vector2d& truth) {
     return ok ? (est - truth).norm() : std::numeric_limits<double>::quiet_NaN();
@@ -613,6 +619,8 @@ void runEvaluateNets(const EvaluateRequest& r, std::ostream& progress) {
       const double e_none = err(fn.ok(), fn.position_m, s.true_xy_m);
       const double e_ekf = err(p.ekf_valid, p.ekf_m, s.true_xy_m);
       const double e_vp = err(p.vpchat_valid, p.vpchat_m, s.true_xy_m);
+      // What the loop outputs: VP-ChAT where it ran, the EKF elsewhere.
+      const double e_vp_ekf = p.vpchat_valid ? e_vp : e_ekf;
       const double e_ukf = err(s.ukf.valid, s.ukf.xy_m, s.true_xy_m);
       const auto keep = [](std::vector<double>* v, double x) {
         if (std::isfinite(x)) v->push_back(x);
@@ -625,6 +633,7 @@ void runEvaluateNets(const EvaluateRequest& r, std::ostream& progress) {
       keep(&wls_none, e_none);
       keep(&ekf, e_ekf);
       keep(&vpc, e_vp);
+      keep(&vpc_ekf, e_vp_ekf);
       keep(&ukf, e_ukf);
       nets_ms.push_back(p.nets_ms);
       ++steps;
@@ -633,7 +642,8 @@ void runEvaluateNets(const EvaluateRequest& r, std::ostream& progress) {
           << (p.vochat_valid ? 1 : 0) << ',' << cell(p.vochat_valid ? p.heading_rad / kDeg : NAN)
           << ',' << cell(e_or) << ',' << cell(e_prior) << ',' << cell(e_ekf_heading) << ','
           << cell(e_wls) << ',' << cell(e_true) << ',' << cell(e_none) << ',' << cell(e_ekf) << ','
-          << cell(e_vp) << ',' << cell(e_ukf) << ',' << cell(p.nets_ms) << '\n';
+          << cell(e_vp) << ',' << cell(e_vp_ekf) << ',' << cell(e_ukf) << ',' << cell(p.nets_ms)
+          << '\n';
     }
     progress << "trajectory " << rec.index << ": " << rec.steps.size() << " steps\n";
   }
@@ -662,6 +672,7 @@ void runEvaluateNets(const EvaluateRequest& r, std::ostream& progress) {
   stat("position_error_m", "wls_no_orientation", wls_none);
   stat("position_error_m", "ekf", ekf);
   stat("position_error_m", "vpchat", vpc);
+  stat("position_error_m", "vpchat_else_ekf", vpc_ekf);
   stat("position_error_m", "ukf_dataset_run", ukf);
   stat("timing_ms_per_step", "nets", nets_ms);
   writeFileAtomically(out.file("summary.json"), summary.dump() + "\n");
@@ -686,6 +697,7 @@ void runEvaluateNets(const EvaluateRequest& r, std::ostream& progress) {
   line("WLS, no compensation [m]", wls_none);
   line("EKF [m]", ekf);
   line("VP-ChAT [m]", vpc);
+  line("VP-ChAT, else EKF [m]", vpc_ekf);
   line("UKF (dataset run) [m]", ukf);
   line("nets per step [ms]", nets_ms);
   progress << "wrote " << r.out_dir << "/steps.csv and summary.json\n";
@@ -718,11 +730,14 @@ int trainMain(int argc, char** argv) {
       "history-noise", po::value<double>(&r.history_noise)->default_value(-1.0, "default"),
       "std of the noise added to the history inputs in training: deg (vo) or m (vp); "
       "default 0.5 deg / 0.25 m")(
-      "rounds", po::value<int>(&r.rounds)->default_value(1),
+      "rounds", po::value<int>(&r.rounds)->default_value(2),
       "training rounds; each one after the first replays the train trajectories with the net "
       "so far (own-output histories, as in the loop) and fine-tunes on truth-history plus "
       "own-history samples")(
-      "finetune-epochs", po::value<int>(&r.finetune_epochs)->default_value(100),
+      "finetune-noise",
+      po::value<double>(&r.finetune_noise)->default_value(-1.0, "as --history-noise"),
+      "history noise of the rounds after the first (deg for vo, m for vp)")(
+      "finetune-epochs", po::value<int>(&r.finetune_epochs)->default_value(30),
       "max epochs of each fine-tuning round")("no-plot", "do not write MODEL.loss.png");
   po::options_description hidden;
   hidden.add_options()("kind", po::value<std::string>(&r.kind));

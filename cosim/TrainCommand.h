@@ -38,13 +38,16 @@ struct TrainRequest {
   double prior_heading_deg = 0.0;
   /// Training rounds, >= 1. Round 1 trains on truth histories (perturbed); each further round
   /// replays the train trajectories with the net so far (its own outputs as histories, as in
-  /// the loop) and fine-tunes it on the round-1 samples plus these own-history samples.
+  /// the loop) and fine-tunes it on the round-1 samples plus these own-history samples. Not in
+  /// the paper; 2 is what makes VO-ChAT work in closed loop (docs/networks.md).
   /// Std of the noise the Trainer adds to the history inputs: deg for vo (heading), m for vp
   /// (positions); < 0: TrainerOptions' default (0.5 deg, 0.25 m).
   double history_noise = -1.0;
-  int rounds = 1;
-  int finetune_epochs = 100;  ///< max epochs of each round after the first, >= 1
-  bool plot = true;           ///< MODEL.loss.png through scripts/plot_loss.py
+  int rounds = 2;
+  int finetune_epochs = 30;  ///< max epochs of each round after the first, >= 1
+  /// history_noise of the rounds after the first; < 0: as history_noise.
+  double finetune_noise = -1.0;
+  bool plot = true;  ///< MODEL.loss.png through scripts/plot_loss.py
 };
 
 /// Trains and writes the model and its loss files; one progress line per epoch on `progress`.
@@ -120,7 +123,9 @@ std::vector<ReplayStep> replayTrajectory(const TrajectoryRecord& record,
 
 /// VP-ChAT samples: per trajectory a replay with `chat` (the trained VO-ChAT, no VP-ChAT), then
 /// ChatInputs with the replay's headings, fixes and clock estimates and the true positions as
-/// history entries; target true position - fix. group = record index. With `own_history`
+/// history entries; target true position - fix; no sample without a fix or with a fix outside
+/// the fix gate (ChatInputsOptions::vp_fix_gate_m, against the extrapolated entries and the
+/// truth). group = record index. With `own_history`
 /// (`chat` then holds a VP-ChAT too) the history entries are the replay's own VP-ChAT outputs.
 tracker::nets::PositionDataset positionSamples(const std::vector<TrajectoryRecord>& records,
                                                tracker::nets::ChatTracker& chat,

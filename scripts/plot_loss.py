@@ -1,9 +1,9 @@
 #!/usr/bin/python3
 """Training curves of `cosim train`: plot_loss.py MODEL.loss.csv MODEL.loss.png
 
-The CSV has the columns epoch,train_loss,val_loss,learning_rate,seconds (MSE in the net's
-normalised target space). The PNG shows both losses (log scale), the best validation epoch and
-the learning rate. Written to a temporary name, then renamed.
+The CSV has the columns epoch,train_loss,val_loss,learning_rate,seconds[,round] (MSE in the
+net's normalised target space). The PNG shows both losses (log scale), the round boundaries,
+the best validation epoch and the learning rate. Written to a temporary name, then renamed.
 """
 import csv
 import os
@@ -37,13 +37,18 @@ def main(argv):
     except (KeyError, ValueError) as e:
         sys.stderr.write(f"plot_loss.py: {src}: bad column or value ({e})\n")
         return 1
+    rounds = [int(r.get("round", 1) or 1) for r in rows]
     best = min(range(len(val)), key=lambda i: val[i])
 
     fig, ax = plt.subplots(figsize=(6.4, 4.0))
     ax.semilogy(epoch, train, label="train (noisy histories)", color="tab:blue", lw=1.2)
     ax.semilogy(epoch, val, label="validation", color="tab:orange", lw=1.2)
+    for i in range(1, len(rounds)):
+        if rounds[i] != rounds[i - 1]:  # own-history fine-tuning rounds (cosim train --rounds)
+            ax.axvline(epoch[i] - 0.5, color="black", ls="--", lw=0.8)
+            ax.text(epoch[i], max(train), f" round {rounds[i]}", fontsize=7, va="top")
     ax.axvline(epoch[best], color="gray", ls=":", lw=1)
-    ax.annotate(f"best {epoch[best]}: {val[best]:.3g}", (epoch[best], val[best]),
+    ax.annotate(f"lowest val {epoch[best]}: {val[best]:.3g}", (epoch[best], val[best]),
                 textcoords="offset points", xytext=(5, 10), fontsize=8)
     ax.set_xlabel("epoch")
     ax.set_ylabel("MSE (normalised target)")

@@ -26,7 +26,8 @@ POSITION = [
     ("wls_true_orientation", "wls_true_err_m", "WLS, true orientation", None),
     ("ekf", "ekf_err_m", "EKF (on the VO-ChAT WLS fixes)", None),
     ("ukf_dataset_run", "ukf_err_m", "UKF [Bader 2024] (dataset run)", None),
-    ("vpchat", "vpchat_err_m", "VP-ChAT", (0.15, 0.27, 0.43)),
+    ("vpchat_else_ekf", "vpchat_or_ekf_err_m", "VP-ChAT, EKF where it did not run", None),
+    ("vpchat", "vpchat_err_m", "VP-ChAT (steps it ran)", (0.15, 0.27, 0.43)),
 ]
 PAPER_ORIENTATION = (0.23, 0.46, 0.73)
 
@@ -90,7 +91,8 @@ def main(argv):
     ax1.legend(fontsize=8, loc="lower right")
     ax1.set_title("(a) orientation tracking, test trajectories", fontsize=10)
 
-    styles = ["tab:gray", "tab:blue", "tab:cyan", "tab:orange", "tab:purple", "tab:red"]
+    styles = ["tab:gray", "tab:blue", "tab:cyan", "tab:orange", "tab:purple", "tab:pink",
+              "tab:red"]
     for (key, col, label, _), color in zip(POSITION, styles):
         cdf(ax2, column(rows, col), label, color=color, lw=1.6 if key == "vpchat" else 1.1)
     for q, p in zip((0.5, 0.8, 0.95), POSITION[-1][3]):

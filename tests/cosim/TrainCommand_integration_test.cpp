@@ -133,7 +133,15 @@ tracker::nets::OrientationNet smallVo() {
   tracker::nets::OrientationNetOptions o;
   o.chansta.key_dim = 8;
   o.chansta.value_dim = 16;
-  return tracker::nets::OrientationNet(o);
+  tracker::nets::OrientationNet net(o);
+  // Untrained, but with headings of the data's scale (a few mrad), so the fixes are good.
+  tracker::nets::Normalization n;
+  n.z_mean << 1e-6, 60e-9, 0.0, 0.0, 0.0, 0.0;
+  n.z_std << 1e-6, 10e-9, 0.01, 0.3, 1.0, 0.3;
+  n.history_mean = Eigen::VectorXd::Constant(1, 0.0);
+  n.history_std = Eigen::VectorXd::Constant(1, 0.002);
+  net.setNormalization(n);
+  return net;
 }
 
 // Runs the cosim executable; returns its exit code, stdout+stderr in *output.
@@ -185,7 +193,7 @@ TEST(TrainCommand, TrainingSamplesEqualTheInferenceInputs) {
   tracker::SingleShotLocalizer wls(geometryOfRecord(rec));
   std::vector<float> vo_channels, vp_channels;
   std::vector<std::uint8_t> vo_valid, vp_valid;
-  std::vector<float> fixes;
+  std::vector<Eigen::Vector2d> fixes, truths;
   for (const TrajectoryStep& s : rec.steps) {
     loop.beginStep(chatStepFromRecord(s));
     if (const std::optional<ChannelWindow> w = loop.inputs().orientationWindow())
@@ -200,7 +208,8 @@ TEST(TrainCommand, TrainingSamplesEqualTheInferenceInputs) {
     if (fix.ok()) {
       if (const std::optional<ChannelWindow> w = loop.inputs().positionWindow()) {
         tracker::nets::appendWindow(*w, &vp_channels, &vp_valid);
-        fixes.push_back(static_cast<float>(fix.position_m.x()));
+        fixes.push_back(fix.position_m);
+        truths.push_back(s.true_xy_m);
       }
     }
   }
@@ -208,10 +217,18 @@ TEST(TrainCommand, TrainingSamplesEqualTheInferenceInputs) {
   EXPECT_EQ(vo_valid, vo_samples.path_valid);
   EXPECT_EQ(vp_channels, vp_samples.channels);
   EXPECT_EQ(vp_valid, vp_samples.path_valid);
-  // The sample's current fix (last row of its position sequence) is the loop's fix.
+  // The position sequence is relative to the current fix (last row 0) and the target is
+  // truth - the loop's fix.
   ASSERT_EQ(fixes.size(), static_cast<std::size_t>(vp_samples.size()));
-  for (int i = 0; i < vp_samples.size(); ++i)
-    EXPECT_EQ(vp_samples.positions_m[static_cast<std::size_t>(i * 16 + 14)], fixes[i]);
+  for (int i = 0; i < vp_samples.size(); ++i) {
+    const std::size_t k = static_cast<std::size_t>(i);
+    EXPECT_EQ(vp_samples.positions_m[k * 16 + 14], 0.0f);
+    EXPECT_EQ(vp_samples.positions_m[k * 16 + 15], 0.0f);
+    EXPECT_FLOAT_EQ(vp_samples.correction_m[k * 2],
+                    static_cast<float>(truths[k].x() - fixes[k].x()));
+    EXPECT_FLOAT_EQ(vp_samples.correction_m[k * 2 + 1],
+                    static_cast<float>(truths[k].y() - fixes[k].y()));
+  }
   // Targets: truth - fix for VP-ChAT, the true heading for VO-ChAT.
   EXPECT_FLOAT_EQ(vo_samples.heading_rad.back(),
                   static_cast<float>(rec.steps.back().true_heading_rad));
@@ -223,7 +240,9 @@ TEST(TrainCommand, TrainVoThenVpThenEvaluate) {
   const fs::path dir = tempDir() / "models";
   const std::string vo = (dir / "vo.pt").string(), vp = (dir / "vp.pt").string();
   std::string out;
-  ASSERT_EQ(cosim("train vo --data " + data.string() + " --out " + vo + " --epochs 6", &out), 0)
+  ASSERT_EQ(
+      cosim("train vo --data " + data.string() + " --out " + vo + " --epochs 6 --rounds 1", &out),
+      0)
       << out;
   EXPECT_NE(out.find("round 1 epoch    6/6"), std::string::npos) << out;
   EXPECT_NE(out.find("4 train trajectories"), std::string::npos) << out;
@@ -274,7 +293,7 @@ TEST(TrainCommand, SameSeedSameLosses) {
   std::string out;
   for (const char* name : {"a.pt", "b.pt"}) {
     ASSERT_EQ(cosim("train vo --data " + data.string() + " --out " + (dir / name).string() +
-                        " --epochs 3 --seed 9 --no-plot",
+                        " --epochs 3 --rounds 1 --seed 9 --no-plot",
                     &out),
               0)
         << out;

@@ -26,6 +26,9 @@ bool ChatInputsOptions::IsValid(std::string* why) const {
                               "in [2, 64]");
   if (num_paths < 1 || num_paths > 64)
     return detail::failOption(why, "ChatInputsOptions", "num_paths", num_paths, "in [1, 64]");
+  if (!(vp_fix_gate_m > 0.0))
+    return detail::failOption(why, "ChatInputsOptions", "vp_fix_gate_m", vp_fix_gate_m,
+                              "> 0 (m; infinity: off)");
   return true;
 }
 
@@ -85,7 +88,7 @@ std::optional<ChannelWindow> ChatInputs::vehicleFrameWindow() const {
 
 std::optional<ChannelWindow> ChatInputs::orientationWindow() const {
   std::optional<ChannelWindow> w = vehicleFrameWindow();
-  if (!w || !options_.vo_implied_heading) return w;
+  if (!w) return w;
   const int g = options_.history_length, n = options_.num_paths;
   for (int t = 0; t < g; ++t) {
     for (int l = 0; l < n; ++l) {
@@ -122,7 +125,7 @@ std::optional<ChannelWindow> ChatInputs::positionWindow() const {
     clock[static_cast<std::size_t>(t)] =
         std::isfinite(own) ? own : (t + 1 < g ? clock[static_cast<std::size_t>(t) + 1] : own);
   }
-  // Earliest steps after the newest clock estimate: borrow the last one seen (backwards fill).
+  // Steps after the newest clock estimate borrow the last earlier one (forward fill).
   for (int t = 1; t < g; ++t) {
     if (!std::isfinite(clock[static_cast<std::size_t>(t)]))
       clock[static_cast<std::size_t>(t)] = clock[static_cast<std::size_t>(t) - 1];
@@ -140,8 +143,26 @@ std::optional<ChannelWindow> ChatInputs::positionWindow() const {
   return w;
 }
 
+std::optional<Eigen::Vector2d> ChatInputs::extrapolatedPosition() const {
+  const int n = size();
+  const std::optional<Eigen::Vector2d> p1 = n >= 2 ? at(n - 2).position_m : std::nullopt;
+  const std::optional<Eigen::Vector2d> p0 = n >= 3 ? at(n - 3).position_m : std::nullopt;
+  if (p1 && p0) return Eigen::Vector2d(2.0 * *p1 - *p0);
+  return p1;
+}
+
+bool ChatInputs::fixOutsideGate() const {
+  if (steps_.empty() || !latest().fix_m) return false;
+  const std::optional<Eigen::Vector2d> r = extrapolatedPosition();
+  return r && (*latest().fix_m - *r).norm() > options_.vp_fix_gate_m;
+}
+
+void ChatInputs::clearPositionEntries() {
+  for (std::size_t i = 0; i + 1 < steps_.size(); ++i) steps_[i].position_m.reset();
+}
+
 std::optional<Eigen::MatrixXd> ChatInputs::positionSequence() const {
-  if (!full() || !latest().fix_m) return std::nullopt;
+  if (!full() || !latest().fix_m || fixOutsideGate()) return std::nullopt;
   const int g = options_.history_length;
   Eigen::MatrixXd r(g, 2);
   for (int t = 0; t < g - 1; ++t) {
@@ -149,8 +170,11 @@ std::optional<Eigen::MatrixXd> ChatInputs::positionSequence() const {
     if (!p || !p->allFinite()) return std::nullopt;
     r.row(t) = p->transpose();
   }
-  if (!latest().fix_m->allFinite()) return std::nullopt;
-  r.row(g - 1) = latest().fix_m->transpose();
+  const Eigen::Vector2d& fix = *latest().fix_m;
+  if (!fix.allFinite()) return std::nullopt;
+  r.row(g - 1) = fix.transpose();
+  // Relative to the current fix (see the header): the last row becomes 0.
+  r.rowwise() -= fix.transpose();
   return r;
 }
 

@@ -25,20 +25,29 @@
 //  - One array's Z per step (N_est x 6): for all Gamma steps of a window the array selected (by
 //    estimated power) at the window's LAST step. Rows beyond a step's Z, undetected rows and
 //    non-finite rows are masked (ChannelWindow::valid = 0).
-//  - VO-ChAT (Z-underbar): the AoA azimuth is expressed in the VEHICLE frame, local az + the
-//    array's mounting yaw (radio::EgoArrayLayout, a static known fact), so one net serves the four
-//    arrays; not wrapped (front [-90, 90] deg, back [90, 270], right [-180, 0], left [0, 180]).
-//    The delay is F-MOMP's t on the receiver clock (offset carried).
-//  - VP-ChAT (Z, compensated, Sec. III-C end): AoA az global = vehicle-frame az + that step's
-//    heading (the one its AoAs were compensated with); delay = t - that step's estimated receiver
-//    clock error (absolute ToA, t-hat = t-underbar + t_off, t_off = -e). A step without a clock
-//    estimate (no WLS fix) borrows the nearest later step's estimate in the window (the clock
-//    drifts by < 1e-14 s per step). The AoD stays local to the BS array (the global AoD differs by
-//    the constant BS boresight, which the normalisation removes).
+//  - VO-ChAT (Z-underbar: delay t on the receiver clock, offset carried; AoD local to the BS).
+//    The AoA azimuth is first expressed in the VEHICLE frame, theta_v = local az + the array's
+//    mounting yaw (radio::EgoArrayLayout, a static known fact), so one net serves the four
+//    arrays. The column the net sees is then the heading the path implies if it were LOS,
+//        delta = wrap(phi_az + BS boresight + pi - theta_v),
+//    saturated as kImpliedHeadingScale_rad * tanh(delta / kImpliedHeadingScale_rad): an
+//    invertible re-parametrisation of theta_v given the AoD column (nothing the paper's input
+//    holds is removed), which puts the LOS paths' heading on one well-scaled column. Without it
+//    the net had to learn the exact cancellation of two position-dependent angles spanning tens
+//    of degrees to resolve headings that vary by 0.3 deg, and did not (docs/networks.md).
+//  - VP-ChAT (Z, compensated, Sec. III-C end): AoA az global = theta_v + that step's heading
+//    (the one its AoAs were compensated with), not wrapped; delay = t - that step's estimated
+//    receiver clock error (absolute ToA, t-hat = t-underbar + t_off, t_off = -e). A step without
+//    a clock estimate (no WLS fix) borrows the nearest later step's estimate in the window (the
+//    nearest earlier one after the newest estimate; the clock drifts by < 1e-14 s per step). The
+//    AoD stays local to the BS array (the global AoD differs by the constant BS boresight, which
+//    the normalisation removes). The position sequence is relative to the current fix.
 namespace canyon::tracker::nets {
 
-/// Scale of the saturation of VO-ChAT's LOS-implied heading column, rad (2 deg).
-inline constexpr double kImpliedHeadingScale_rad = 2.0 * kPi / 180.0;
+/// Scale of the saturation of VO-ChAT's LOS-implied heading column, rad (0.5 deg: headings stay
+/// within +-1.3 deg on the default road; NLOS paths' values saturate). Part of the trained
+/// models' input contract: changing it invalidates them.
+inline constexpr double kImpliedHeadingScale_rad = 0.5 * kPi / 180.0;
 
 struct ChatInputsOptions {
   int history_length = 8;  ///< Gamma, steps per window, [2, 64]
@@ -47,9 +56,12 @@ struct ChatInputsOptions {
   radio::EgoArrayLayout ego;
   /// The BS array (its boresight for the global AoD of VO-ChAT's LOS-implied heading).
   radio::BsArray bs;
-  /// VO-ChAT's AoA column: true = the LOS-implied heading (see the header), false = the
-  /// vehicle-frame AoA. EXPERIMENT switch.
-  bool vo_implied_heading = true;
+  /// VP-ChAT's fix gate, m, > 0 (infinity: off): a fix farther than this from the
+  /// constant-velocity extrapolation of the two previous position entries gives no position
+  /// sequence (no VP-ChAT sample in training, no VP-ChAT output in the loop). Outlier fixes
+  /// (WLS on a wrong path, 13 m at p95 on the default data) otherwise dominate the MSE and the
+  /// correction's normalisation, and VP-ChAT learned neither them nor the sub-metre rest.
+  double vp_fix_gate_m = 3.0;
 
   bool IsValid(std::string* why) const;
 };
@@ -95,8 +107,9 @@ class ChatInputs {
   bool full() const { return size() == options_.history_length; }
   void clear() { steps_.clear(); }
 
-  /// VO-ChAT's channel window (Z-underbar, vehicle-frame AoA az), or nullopt before Gamma steps,
-  /// when the newest step has no selected array or that array has no valid path at that step.
+  /// VO-ChAT's channel window (Z-underbar, AoA column = the saturated LOS-implied heading), or
+  /// nullopt before Gamma steps, when the newest step has no selected array or that array has no
+  /// valid path at that step.
   std::optional<ChannelWindow> orientationWindow() const;
   /// The Gamma - 1 headings before the newest step, oldest first; nullopt unless full and all
   /// finite.
@@ -105,8 +118,19 @@ class ChatInputs {
   /// heading is not finite or no step of the window has a clock estimate.
   std::optional<ChannelWindow> positionWindow() const;
   /// Gamma x 2, m: the position entries of the Gamma - 1 previous steps, then the newest step's
-  /// fix; nullopt unless full, all those entries present and the newest fix present.
+  /// fix, all RELATIVE TO that fix (the last row is 0); nullopt unless full, all those entries
+  /// present, the newest fix present and inside the fix gate (vp_fix_gate_m). VP-ChAT's output is a
+  /// correction of the fix, so the relative frame loses nothing, and the normalisation no longer
+  /// has to resolve sub-metre corrections against a 200 m spread of absolute positions.
   std::optional<Eigen::MatrixXd> positionSequence() const;
+  /// 2 r_{n-1} - r_{n-2} of the position entries of the two steps before the newest (r_{n-1}
+  /// when only it exists); nullopt without one.
+  std::optional<Eigen::Vector2d> extrapolatedPosition() const;
+  /// The newest fix exists and lies outside the VP-ChAT fix gate (false without an
+  /// extrapolation: nothing to compare with).
+  bool fixOutsideGate() const;
+  /// Forgets the position entries of every step but the newest (re-anchoring on the fixes).
+  void clearPositionEntries();
 
  private:
   // Shared by both windows: z of `array` at every step, valid flags; az to the vehicle frame.

@@ -104,28 +104,32 @@ std::optional<Eigen::Vector2d> ChatTracker::correctPosition(
     now.fix_m = *fix_m;
     now.clock_error_s = clock_error_s;
   }
+  // The fix gate (ChatInputsOptions::vp_fix_gate_m): an outlier fix is treated as missing; after
+  // kGateLockoutSteps rejections in a row the track re-anchors on the fixes.
+  bool use_fix = has_fix;
+  if (has_fix && inputs_.fixOutsideGate()) {
+    if (++gated_streak_ <= kGateLockoutSteps) {
+      use_fix = false;
+    } else {
+      inputs_.clearPositionEntries();
+      gated_streak_ = 0;
+    }
+  } else if (has_fix) {
+    gated_streak_ = 0;
+  }
   std::optional<Eigen::Vector2d> corrected;
-  if (vpchat_ && has_fix && inputs_.full()) {
+  if (vpchat_ && use_fix && inputs_.full()) {
     const std::optional<ChannelWindow> w = inputs_.positionWindow();
     const std::optional<Eigen::MatrixXd> r = inputs_.positionSequence();
-    if (w && r) corrected = vpchat_->predict(*w, *r);
+    if (w && r) corrected = Eigen::Vector2d(*fix_m + vpchat_->predictCorrection(*w, *r));
   }
   if (corrected) {
     now.position_m = *corrected;
-  } else if (has_fix) {
+  } else if (use_fix) {
     now.position_m = *fix_m;
   } else {
-    // No fix: constant-velocity extrapolation of the previous two entries (see the header).
-    const int n = inputs_.size();
-    const std::optional<Eigen::Vector2d> p1 =
-        n >= 2 ? inputs_.at(n - 2).position_m : std::optional<Eigen::Vector2d>();
-    const std::optional<Eigen::Vector2d> p0 =
-        n >= 3 ? inputs_.at(n - 3).position_m : std::optional<Eigen::Vector2d>();
-    if (p1 && p0) {
-      now.position_m = Eigen::Vector2d(2.0 * *p1 - *p0);
-    } else if (p1) {
-      now.position_m = *p1;
-    }
+    // No (usable) fix: constant-velocity extrapolation of the previous two entries.
+    now.position_m = inputs_.extrapolatedPosition();
   }
   return corrected;
 }

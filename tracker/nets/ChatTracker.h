@@ -27,10 +27,16 @@
 //    the single-shot fix; a step without a fix records the constant-velocity extrapolation of
 //    the two previous entries (the previous entry when only one exists, nothing when none), and
 //    VP-ChAT does not run at a step without a fix (the caller keeps its EKF / UKF estimate).
+//    A fix outside the fix gate (ChatInputsOptions::vp_fix_gate_m from that extrapolation) is
+//    treated as missing, up to kGateLockoutSteps times in a row.
 namespace canyon::tracker::nets {
 
 class ChatTracker {
  public:
+  /// Consecutive fixes outside the fix gate after which the position history is dropped and
+  /// rebuilt from the fixes (a lost track must not reject good fixes forever).
+  static constexpr int kGateLockoutSteps = 20;
+
   /// Either net may be absent (the tracker then only keeps the history). When both are given
   /// they must agree on Gamma and N_est (std::invalid_argument otherwise).
   ChatTracker(std::optional<OrientationNet> vochat, std::optional<PositionNet> vpchat,
@@ -77,7 +83,10 @@ class ChatTracker {
                                                  double clock_error_s);
 
   /// Forgets the history (a new trajectory).
-  void reset() { inputs_.clear(); }
+  void reset() {
+    inputs_.clear();
+    gated_streak_ = 0;
+  }
   /// The history the nets read (tests, diagnostics).
   const ChatInputs& inputs() const { return inputs_; }
   const OrientationNet* orientationNet() const { return vochat_ ? &*vochat_ : nullptr; }
@@ -87,6 +96,7 @@ class ChatTracker {
   std::optional<OrientationNet> vochat_;
   std::optional<PositionNet> vpchat_;
   ChatInputs inputs_;
+  int gated_streak_ = 0;        // consecutive fixes outside the fix gate
   bool heading_done_ = false;   // predictHeading() was called for the current step
   bool position_done_ = false;  // correctPosition() was called for the current step
 };

@@ -49,36 +49,10 @@ ChatStep makeStep(int t, int selected) {
   return s;
 }
 
-/// Gamma steps, the last one selecting `selected_last`. `implied_heading`: VO-ChAT's AoA column
-/// as the LOS-implied heading (the default) or the plain vehicle-frame AoA.
-ChatInputs filled(int selected_last, bool implied_heading = false) {
-  ChatInputsOptions o;
-  o.vo_implied_heading = implied_heading;
-  ChatInputs in(o);
+ChatInputs filled(int selected_last) {
+  ChatInputs in;
   for (int t = 0; t < kG; ++t) in.push(makeStep(t, t == kG - 1 ? selected_last : t % 4));
   return in;
-}
-
-TEST(ChatInputs, ImpliedHeadingColumnIsTheSaturatedLosHeading) {
-  // A LOS path satisfies theta_v = phi_az + BS boresight + pi - heading, so the column is the
-  // heading itself (saturated); every other column stays the vehicle-frame window's.
-  const ChatInputs plain = filled(2, false);
-  const ChatInputs implied = filled(2, true);
-  const std::optional<ChannelWindow> p = plain.orientationWindow();
-  const std::optional<ChannelWindow> w = implied.orientationWindow();
-  ASSERT_TRUE(p && w);
-  const double boresight = radio::BsArray{}.boresight_az_world_rad;
-  for (Eigen::Index r = 0; r < w->z.rows(); ++r) {
-    const double delta =
-        std::remainder(p->z(r, kZAodAz) + boresight + kPi - p->z(r, kZAoaAz), 2.0 * kPi);
-    EXPECT_NEAR(w->z(r, kZAoaAz),
-                kImpliedHeadingScale_rad * std::tanh(delta / kImpliedHeadingScale_rad), 1e-15);
-    EXPECT_LE(std::abs(w->z(r, kZAoaAz)), kImpliedHeadingScale_rad);
-    for (int c = 0; c < kZColumns; ++c)
-      if (c != kZAoaAz) {
-        EXPECT_EQ(w->z(r, c), p->z(r, c));
-      }
-  }
 }
 
 TEST(ChatInputs, OptionsValidation) {
@@ -113,7 +87,15 @@ TEST(ChatInputs, NoWindowBeforeGammaSteps) {
   EXPECT_DOUBLE_EQ(in.at(0).heading_rad, 0.01);
 }
 
-TEST(ChatInputs, OrientationWindowUsesTheLastSelectedArrayInTheVehicleFrame) {
+// The heading a path implies if it were LOS, as VO-ChAT sees it (saturated).
+double impliedHeading(double aoa_local_az, double yaw, double aod_local_az) {
+  const double bs_boresight = radio::BsArray{}.boresight_az_world_rad;
+  const double delta =
+      std::remainder(aod_local_az + bs_boresight + kPi - (aoa_local_az + yaw), 2.0 * kPi);
+  return kImpliedHeadingScale_rad * std::tanh(delta / kImpliedHeadingScale_rad);
+}
+
+TEST(ChatInputs, OrientationWindowUsesTheLastSelectedArrayAndTheImpliedHeading) {
   for (int selected = 0; selected < radio::kNumEgoArrays; ++selected) {
     const ChatInputs in = filled(selected);
     const std::optional<ChannelWindow> w = in.orientationWindow();
@@ -126,13 +108,44 @@ TEST(ChatInputs, OrientationWindowUsesTheLastSelectedArrayInTheVehicleFrame) {
     for (int t = 0; t < kG; ++t) {
       for (int l = 0; l < kN; ++l) {
         EXPECT_EQ(w->valid(t, l), 1);
+        // Every step shows the array selected at the LAST step (not the one of its own step);
+        // the AoA column is the saturated LOS-implied heading, the others are Z-underbar's.
+        EXPECT_LE(std::abs(w->z(t * kN + l, kZAoaAz)), kImpliedHeadingScale_rad);
         for (int c = 0; c < 6; ++c) {
-          // Every step shows the array selected at the LAST step (not the one of its own step).
-          const double expected = zValue(t, selected, l, c) + (c == kZAoaAz ? yaw : 0.0);
+          const double expected = c == kZAoaAz
+                                      ? impliedHeading(zValue(t, selected, l, kZAoaAz), yaw,
+                                                       zValue(t, selected, l, kZAodAz))
+                                      : zValue(t, selected, l, c);
           EXPECT_DOUBLE_EQ(w->z(t * kN + l, c), expected) << t << " " << l << " " << c;
         }
       }
     }
+  }
+}
+
+// A LOS path seen by any of the four arrays implies the vehicle's heading (saturated),
+// whatever the geometry.
+TEST(ChatInputs, LosPathImpliesTheHeadingForEveryArray) {
+  const radio::BsArray bs;
+  const radio::EgoArrayLayout ego;
+  const double heading = 0.3 * kPi / 180.0;
+  const Eigen::Vector2d centre(90.0, -1.75);
+  for (int a = 0; a < radio::kNumEgoArrays; ++a) {
+    const Eigen::Vector3d d = bs.position_world_m - ego.worldPosition(a, centre, heading);
+    const double aoa_local = std::remainder(
+        std::atan2(d.y(), d.x()) - heading - ego.arrays[a].boresight_yaw_vehicle_rad, 2.0 * kPi);
+    const double aod_local =
+        std::remainder(std::atan2(-d.y(), -d.x()) - bs.boresight_az_world_rad, 2.0 * kPi);
+    ChatInputs in;
+    for (int t = 0; t < kG; ++t) {
+      ChatStep s = makeStep(t, a);
+      s.z[a](0, kZAoaAz) = aoa_local;
+      s.z[a](0, kZAodAz) = aod_local;
+      in.push(s);
+    }
+    const double seen = in.orientationWindow()->z((kG - 1) * kN, kZAoaAz);
+    const double c = kImpliedHeadingScale_rad;
+    EXPECT_NEAR(seen, c * std::tanh(heading / c), 1e-12) << "array " << a;
   }
 }
 
@@ -182,9 +195,7 @@ TEST(ChatInputs, NoWindowWithoutASelectedArrayOrAPathAtTheLastStep) {
 }
 
 TEST(ChatInputs, PositionWindowCompensatesHeadingAndClockPerStep) {
-  ChatInputsOptions o;
-  o.vo_implied_heading = false;  // compare against the vehicle-frame AoA window
-  ChatInputs in(o);
+  ChatInputs in;
   for (int t = 0; t < kG; ++t) {
     ChatStep s = makeStep(t, 3);
     if (t == 2 || t == 3) s.clock_error_s = std::nan("");  // no fix: borrow the next estimate
@@ -199,8 +210,9 @@ TEST(ChatInputs, PositionWindowCompensatesHeadingAndClockPerStep) {
     const double e = 5e-9 + 1e-12 * clock_step;
     for (int l = 0; l < kN; ++l) {
       const int r = t * kN + l;
-      EXPECT_DOUBLE_EQ(vp->z(r, kZAoaAz), vo->z(r, kZAoaAz) + heading);  // global az
-      EXPECT_NEAR(vp->z(r, kZDelay), vo->z(r, kZDelay) - e, 1e-20);      // absolute ToA
+      const double yaw = radio::EgoArrayLayout{}.arrays[3].boresight_yaw_vehicle_rad;
+      EXPECT_DOUBLE_EQ(vp->z(r, kZAoaAz), zValue(t, 3, l, kZAoaAz) + yaw + heading);  // global
+      EXPECT_NEAR(vp->z(r, kZDelay), vo->z(r, kZDelay) - e, 1e-20);  // absolute ToA
       for (int c : {kZGainAbs, kZAoaEl, kZAodAz, kZAodEl})
         EXPECT_DOUBLE_EQ(vp->z(r, c), vo->z(r, c));
     }
@@ -241,9 +253,13 @@ TEST(ChatInputs, HistoriesAndPositionSequence) {
   ASSERT_TRUE(r);
   ASSERT_EQ(r->rows(), kG);
   ASSERT_EQ(r->cols(), 2);
-  for (int t = 0; t < kG - 1; ++t) EXPECT_DOUBLE_EQ((*r)(t, 0), 100.0 + t + 0.5);  // entries
-  EXPECT_DOUBLE_EQ((*r)(kG - 1, 0), 100.0 + kG - 1);                               // the fix
-  EXPECT_DOUBLE_EQ((*r)(kG - 1, 1), -1.75);
+  // Entries relative to the current fix (100 + Gamma - 1, -1.75); the fix itself is 0.
+  for (int t = 0; t < kG - 1; ++t) {
+    EXPECT_DOUBLE_EQ((*r)(t, 0), (100.0 + t + 0.5) - (100.0 + kG - 1));
+    EXPECT_DOUBLE_EQ((*r)(t, 1), -1.7 - (-1.75));
+  }
+  EXPECT_DOUBLE_EQ((*r)(kG - 1, 0), 0.0);
+  EXPECT_DOUBLE_EQ((*r)(kG - 1, 1), 0.0);
   in.latest().fix_m.reset();
   EXPECT_FALSE(in.positionSequence());
   ChatInputs hole;
@@ -257,6 +273,29 @@ TEST(ChatInputs, HistoriesAndPositionSequence) {
   }
   EXPECT_FALSE(hole.positionSequence());
   EXPECT_FALSE(hole.headingHistory());
+}
+
+TEST(ChatInputs, FixGateAgainstTheExtrapolatedEntries) {
+  ChatInputs in = filled(0);
+  // Entries r_t = (100.5 + t, -1.7): the extrapolation to the newest step is (107.5, -1.7).
+  ASSERT_TRUE(in.extrapolatedPosition());
+  EXPECT_TRUE(in.extrapolatedPosition()->isApprox(Eigen::Vector2d(107.5, -1.7)));
+  EXPECT_FALSE(in.fixOutsideGate());  // the fix (107, -1.75) is 0.5 m away
+  in.latest().fix_m = Eigen::Vector2d(107.5, -1.7 + 3.1);
+  EXPECT_TRUE(in.fixOutsideGate());
+  EXPECT_FALSE(in.positionSequence());  // no VP-ChAT input for an outlier fix
+  in.latest().fix_m = Eigen::Vector2d(107.5, -1.7 + 2.9);
+  EXPECT_FALSE(in.fixOutsideGate());
+  EXPECT_TRUE(in.positionSequence());
+  in.clearPositionEntries();
+  EXPECT_FALSE(in.extrapolatedPosition());
+  EXPECT_FALSE(in.fixOutsideGate());  // nothing to compare with
+  EXPECT_TRUE(in.latest().position_m);
+  ChatInputsOptions bad;
+  bad.vp_fix_gate_m = 0.0;
+  std::string why;
+  EXPECT_FALSE(bad.IsValid(&why));
+  EXPECT_NE(why.find("vp_fix_gate_m"), std::string::npos);
 }
 
 TEST(ChatInputs, RejectsTooManyPathsAndBadArrays) {

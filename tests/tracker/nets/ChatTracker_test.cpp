@@ -154,11 +154,13 @@ TEST(ChatTracker, HistoriesAreTheNetsOwnOutputs) {
 
     const std::optional<Eigen::Vector2d> r = chat.correctPosition(fixAt(t), 4e-9);
     if (mirror.full()) {
+      // The sequence relative to the current fix; the output is fix + correction.
       Eigen::MatrixXd seq(kG, 2);
       for (int i = 0; i < kG - 1; ++i)
-        seq.row(i) = position_entries[position_entries.size() - 7 + i].transpose();
-      seq.row(kG - 1) = fixAt(t).transpose();
-      const Eigen::Vector2d expected = vp.predict(*mirror.positionWindow(), seq);
+        seq.row(i) = (position_entries[position_entries.size() - 7 + i] - fixAt(t)).transpose();
+      seq.row(kG - 1).setZero();
+      const Eigen::Vector2d expected =
+          fixAt(t) + vp.predictCorrection(*mirror.positionWindow(), seq);
       ASSERT_TRUE(r);
       EXPECT_DOUBLE_EQ(r->x(), expected.x()) << t;
       EXPECT_DOUBLE_EQ(r->y(), expected.y()) << t;
@@ -195,6 +197,42 @@ TEST(ChatTracker, MissingFixSkipsVpAndExtrapolatesTheSequence) {
   chat.beginStep(estimates(kG + 3), 0);
   chat.predictHeading(0.0);
   EXPECT_TRUE(chat.correctPosition(fixAt(kG + 3), 4e-9));
+}
+
+// An outlier fix is treated as missing (no VP-ChAT output, the entry extrapolated); a track
+// whose fixes stay away for more than kGateLockoutSteps re-anchors on them.
+TEST(ChatTracker, OutlierFixesAreGatedThenTheTrackReanchors) {
+  ChatTracker chat(std::nullopt, smallVp(), LocalizationGeometry{});
+  int t = 0;
+  for (; t < kG + 2; ++t) {
+    chat.beginStep(estimates(t), 0);
+    chat.predictHeading(0.0);
+    ASSERT_EQ(chat.correctPosition(fixAt(t), 4e-9).has_value(), t >= kG - 1);
+  }
+  const Eigen::Vector2d jump(0.0, 40.0);
+  for (int k = 1; k <= ChatTracker::kGateLockoutSteps; ++k, ++t) {
+    chat.beginStep(estimates(t), 0);
+    chat.predictHeading(0.0);
+    const std::optional<Eigen::Vector2d> extrapolated = chat.inputs().extrapolatedPosition();
+    EXPECT_FALSE(chat.correctPosition(fixAt(t) + jump, 4e-9)) << k;
+    ASSERT_TRUE(chat.inputs().latest().position_m);
+    EXPECT_TRUE(chat.inputs().latest().position_m->isApprox(*extrapolated));
+    EXPECT_GT((*chat.inputs().latest().position_m - fixAt(t)).norm(), 0.0);
+  }
+  // One more: re-anchor (history dropped, the fix is the entry), then Gamma - 1 steps later
+  // VP-ChAT runs again on the new track.
+  chat.beginStep(estimates(t), 0);
+  chat.predictHeading(0.0);
+  EXPECT_FALSE(chat.correctPosition(fixAt(t) + jump, 4e-9));
+  EXPECT_TRUE(chat.inputs().latest().position_m->isApprox(fixAt(t) + jump));
+  ++t;
+  int outputs = 0;
+  for (int k = 0; k < kG; ++k, ++t) {
+    chat.beginStep(estimates(t), 0);
+    chat.predictHeading(0.0);
+    if (chat.correctPosition(fixAt(t) + jump, 4e-9)) ++outputs;
+  }
+  EXPECT_GE(outputs, 1);
 }
 
 TEST(ChatTracker, NoSelectedArrayRecordsThePrior) {
