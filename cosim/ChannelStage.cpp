@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include "channel/PathCsv.h"
+#include "cosim/ThreadCount.h"
 
 namespace canyon::cosim {
 namespace {
@@ -15,7 +16,9 @@ double msSince(std::chrono::steady_clock::time_point t0) {
 
 ChannelStage::ChannelStage(const CosimConfig& config, std::unique_ptr<channel::PathSource> source,
                            const radio::BsArray& bs, const channel::Scene*)
-    : source_(std::move(source)), synthesizer_(config.radio, bs, config.ego_arrays) {
+    : source_(std::move(source)),
+      synthesizer_(config.radio, bs, config.ego_arrays),
+      threads_(resolveThreadCount(config.run.threads)) {
   // Until the receiver says otherwise: initial access (no prior), coarse synchronisation.
   const radio::RadioOptions& r = config.radio;
   for (int a = 0; a < radio::kNumEgoArrays; ++a) {
@@ -46,7 +49,8 @@ const ChannelStepStats& ChannelStage::step(const channel::TrafficSnapshot& snaps
   s.step = snapshot.step;
   s.time_s = snapshot.time_s;
   s.heading_rad = snapshot.ego.heading_rad;
-  if (!synthesizer_.synthesize(paths_, plans_, windows_, s, &measurements_, &diagnostics_))
+  if (!synthesizer_.synthesize(paths_, plans_, windows_, s, &measurements_, &diagnostics_,
+                               threads_))
     throw std::logic_error("measurement synthesis rejected the receiver's beam plans");
   stats_.radio_ms = msSince(t0);
   return stats_;

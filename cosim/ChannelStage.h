@@ -49,6 +49,7 @@ class ChannelStage {
  private:
   std::unique_ptr<channel::PathSource> source_;
   radio::MeasurementSynthesizer synthesizer_;
+  int threads_ = 1;  ///< threads of the synthesis across the arrays
   std::array<radio::BeamPlan, radio::kNumEgoArrays> plans_;
   std::array<radio::ReceiveWindow, radio::kNumEgoArrays> windows_;
   channel::PathSet paths_;

@@ -72,6 +72,10 @@ ConfigSchema makeConfigSchema(CosimConfig* c) {
   s.addDouble("run.warmup_s", &c->run.warmup_s, "SUMO time before the ego is inserted [s]",
               R{0, 600});
   s.addUint64("run.seed", &c->run.seed, "seed of SUMO, traffic and every random draw");
+  s.addInt("run.threads", &c->run.threads,
+           "threads of the per-array stages, radio and F-MOMP (0: OMP_NUM_THREADS, else the "
+           "cores); results do not depend on it",
+           R{0, 256});
 
   s.addChoice("sumo.backend", &c->sumo.backend, "traffic backend", {"libsumo", "libtraci"});
   s.addString("sumo.binary", &c->sumo.binary, "SUMO binary the libtraci backend starts");

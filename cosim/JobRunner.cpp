@@ -188,8 +188,22 @@ class TempDir {
   std::filesystem::path path_;
 };
 
+/// This process's environment plus OMP_NUM_THREADS=`threads` unless it is set already, so
+/// that N workers on C cores use C / N threads each instead of C.
+std::vector<std::string> workerEnvironment(int threads) {
+  std::vector<std::string> env;
+  bool has_omp = false;
+  for (char** e = environ; *e != nullptr; ++e) {
+    env.emplace_back(*e);
+    has_omp = has_omp || env.back().starts_with("OMP_NUM_THREADS=");
+  }
+  if (!has_omp) env.push_back("OMP_NUM_THREADS=" + std::to_string(threads));
+  return env;
+}
+
 pid_t spawnWorker(const std::filesystem::path& exe, const Job& job,
-                  const std::filesystem::path& out_file, const std::filesystem::path& err_file) {
+                  const std::filesystem::path& out_file, const std::filesystem::path& err_file,
+                  std::vector<std::string>* env_s) {
   posix_spawn_file_actions_t fa;
   posix_spawn_file_actions_init(&fa);
   posix_spawn_file_actions_addopen(&fa, STDIN_FILENO, "/dev/null", O_RDONLY, 0);
@@ -213,8 +227,11 @@ pid_t spawnWorker(const std::filesystem::path& exe, const Job& job,
   std::vector<char*> argv;
   for (std::string& s : argv_s) argv.push_back(s.data());
   argv.push_back(nullptr);
+  std::vector<char*> envp;
+  for (std::string& s : *env_s) envp.push_back(s.data());
+  envp.push_back(nullptr);
   pid_t pid = -1;
-  const int rc = posix_spawn(&pid, exe.c_str(), &fa, &attr, argv.data(), environ);
+  const int rc = posix_spawn(&pid, exe.c_str(), &fa, &attr, argv.data(), envp.data());
   posix_spawn_file_actions_destroy(&fa);
   posix_spawnattr_destroy(&attr);
   if (rc != 0)
@@ -283,6 +300,8 @@ std::vector<JobOutcome> runJobs(const std::vector<Job>& jobs, const JobRunnerOpt
   int limit =
       options.jobs > 0 ? options.jobs : static_cast<int>(std::thread::hardware_concurrency());
   limit = std::max(1, limit);
+  std::vector<std::string> env =
+      workerEnvironment(std::max(1, static_cast<int>(std::thread::hardware_concurrency()) / limit));
 
   std::vector<JobOutcome> outcomes(jobs.size());
   std::vector<std::size_t> todo;
@@ -382,7 +401,7 @@ std::vector<JobOutcome> runJobs(const std::vector<Job>& jobs, const JobRunnerOpt
       if (!job.result_dir.empty()) removeStaleStaging(job.result_dir);
       const std::string base = fileSafe(job.id);
       Running r{i, -1, Clock::now(), log_dir / (base + ".err")};
-      r.pid = spawnWorker(exe, job, log_dir / (base + ".out"), r.err_file);
+      r.pid = spawnWorker(exe, job, log_dir / (base + ".out"), r.err_file, &env);
       running.push_back(r);
       redraw();
     }

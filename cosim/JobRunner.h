@@ -30,7 +30,9 @@ struct JobOutcome {
 };
 
 struct JobRunnerOptions {
-  int jobs = 0;  ///< parallel worker processes, >= 0; 0 = the number of cores
+  /// Parallel worker processes, >= 0; 0 = the number of cores. Each worker gets
+  /// OMP_NUM_THREADS = cores / jobs (at least 1) unless the environment sets it.
+  int jobs = 0;
   /// Progress bar with ETA (one line, redrawn with '\r') and one line per failed job; null =
   /// silent.
   std::ostream* progress = nullptr;

@@ -5,6 +5,7 @@
 #include <limits>
 #include <vector>
 
+#include "cosim/ThreadCount.h"
 #include "tracker/PathSelection.h"
 
 namespace canyon::cosim {
@@ -15,6 +16,7 @@ double msSince(std::chrono::steady_clock::time_point t0) {
 tracker::ChannelTrackerOptions channelTrackerOptions(const CosimConfig& config) {
   tracker::ChannelTrackerOptions o;
   o.back_lobe.enabled = config.tracker.back_lobe_resolution;
+  o.num_threads = resolveThreadCount(config.run.threads);
   return o;
 }
 }  // namespace

@@ -80,6 +80,9 @@ void printSummaryTable(Json& summary) {
          {"sumo", "driver", "raytrace", "radio", "fmomp", "localization", "nets", "total"})
       if (t->get(e)) std::printf(" %s %.3f", e, t->get(e)->number());
     std::printf("\n");
+    if (const Json* d = t->get("total_per_step"))
+      std::printf("  step wall time [ms]: p50 %.3f, p80 %.3f, p95 %.3f\n", d->get("p50")->number(),
+                  d->get("p80")->number(), d->get("p95")->number());
   }
 }
 
@@ -98,9 +101,10 @@ RunResult runScenario(const CosimConfig& config, const std::string& effective_in
   const channel::Scene* scene = &tracer->scene();
   TrackingRun tracking(config, std::move(tracer), config.bs, scene, dir.file(""));
 
-  std::vector<double> lateral_abs_m, heading_dev_abs_deg;
+  std::vector<double> lateral_abs_m, heading_dev_abs_deg, step_ms;
   double sumo_ms = 0.0, driver_ms = 0.0;
   const auto t0 = std::chrono::steady_clock::now();
+  auto step_start = t0;
   int steps = 0;
   do {
     recorder.write(sim.current(), sim.others());
@@ -110,7 +114,12 @@ RunResult runScenario(const CosimConfig& config, const std::string& effective_in
     sumo_ms += sim.lastSumoMs();
     driver_ms += sim.lastDriverMs();
     ++steps;
-  } while (sim.advance());
+    const bool more = sim.advance();
+    const auto now = std::chrono::steady_clock::now();
+    step_ms.push_back(std::chrono::duration<double, std::milli>(now - step_start).count());
+    step_start = now;
+    if (!more) break;
+  } while (true);
   const double total_ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   recorder.close();
@@ -132,6 +141,7 @@ RunResult runScenario(const CosimConfig& config, const std::string& effective_in
   timing["sumo"] = sumo_ms / steps;
   timing["driver"] = driver_ms / steps;
   timing["total"] = total_ms / steps;
+  timing["total_per_step"] = percentileSummary(step_ms);
   writeFileAtomically(dir.file("summary.json"), summary.dump());
   dir.commit();
   if (!quiet) {

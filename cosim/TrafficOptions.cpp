@@ -64,6 +64,7 @@ bool RunOptions::IsValid(std::string* why) const {
     return failWith(why, "run.duration_s: allowed (0, 3600] s");
   if (!(warmup_s >= 0.0 && warmup_s <= 600.0))
     return failWith(why, "run.warmup_s: allowed [0, 600] s");
+  if (threads < 0 || threads > 256) return failWith(why, "run.threads: allowed [0, 256]");
   const double ratio = duration_s / dt_s;
   if (std::abs(ratio - std::round(ratio)) > 1e-6)
     return failWith(why, "run.duration_s: must be a whole number of steps run.dt_s");

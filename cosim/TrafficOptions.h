@@ -64,6 +64,9 @@ struct RunOptions {
   double dt_s = 0.01;       ///< step (SUMO's step length); the paper's 10 ms
   double warmup_s = 1.0;    ///< SUMO time before the ego is inserted
   std::uint64_t seed = 1;   ///< seeds SUMO, the route file and every random draw of the run
+  /// Threads of the per-array stages (measurement synthesis, F-MOMP), >= 0; 0: OMP_NUM_THREADS
+  /// when set, else the cores (resolveThreadCount). Results do not depend on it.
+  int threads = 0;
   bool IsValid(std::string* why) const;
 };
 

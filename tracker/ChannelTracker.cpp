@@ -41,7 +41,7 @@ ChannelTracker::ChannelTracker(const ChannelTrackerOptions& options,
 int ChannelTracker::step(const radio::Measurements& measurements) {
   const auto start = std::chrono::steady_clock::now();
   const int threads = options_.num_threads > 0 ? options_.num_threads : omp_get_max_threads();
-#pragma omp parallel for schedule(static, 1) num_threads(threads) if (options_.parallel)
+#pragma omp parallel for schedule(dynamic, 1) num_threads(threads) if (options_.parallel)
   for (int a = 0; a < radio::kNumEgoArrays; ++a) {
     trackers_[a].step(measurements.arrays[a], measurements.sqrt_tx_power,
                       measurements.noise_variance_w);

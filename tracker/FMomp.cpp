@@ -234,14 +234,35 @@ bool FMomp::load(const radio::ArrayMeasurements& meas, double sqrt_tx_power) {
   f_ = meas.precoders.data();
   w_ = meas.combiners_whitened.data();
   gamma_ = meas.y_whitened.data();
+  const bool has_factors = meas.precoders_horizontal.size() > 0;
+  if (has_factors) {
+    const auto fits = [&](const Eigen::MatrixXcd& m, int rows) {
+      return m.rows() == rows && m.cols() == mns_;
+    };
+    if (!fits(meas.precoders_horizontal, bs_shape_.columns) ||
+        !fits(meas.precoders_vertical, bs_shape_.rows) ||
+        !fits(meas.combiners_horizontal, ego_shape_.columns) ||
+        !fits(meas.combiners_vertical, ego_shape_.rows) || !fits(meas.whitening, ns_))
+      return false;
+  }
+  separable_ = has_factors;
+  fh_ = has_factors ? meas.precoders_horizontal.data() : nullptr;
+  fv_ = has_factors ? meas.precoders_vertical.data() : nullptr;
+  wh_ = has_factors ? meas.combiners_horizontal.data() : nullptr;
+  wv_ = has_factors ? meas.combiners_vertical.data() : nullptr;
+  l_inv_ = has_factors ? meas.whitening.data() : nullptr;
 
   // Reserve every workspace for this M (the only place that may allocate, at warm-up).
   const int window =
       2 * std::max(options_.angle_neighbours, options_.acquisition_refine_neighbours) + 1;
   const int max_elements =
       std::max({bs_shape_.rows, bs_shape_.columns, ego_shape_.rows, ego_shape_.columns});
-  ft_.reserve(static_cast<Eigen::Index>(nt_) * mns_);
-  wt_.reserve(static_cast<Eigen::Index>(nr_) * mns_);
+  if (!separable_) {
+    ft_.reserve(static_cast<Eigen::Index>(nt_) * mns_);
+    wt_.reserve(static_cast<Eigen::Index>(nr_) * mns_);
+  }
+  for (GrowBuffer<cd>& r : resp1d_) r.reserve(static_cast<Eigen::Index>(window) * mns_);
+  resp_tmp_.reserve(mns_);
   res_.reserve(static_cast<Eigen::Index>(ns_) * mq_);
   zf_table_.reserve(static_cast<Eigen::Index>(window) * window * mns_);
   zw_table_.reserve(static_cast<Eigen::Index>(window) * window * mns_);
@@ -280,8 +301,10 @@ bool FMomp::load(const radio::ArrayMeasurements& meas, double sqrt_tx_power) {
       }
     }
   };
-  permute(f_, bs_shape_, &ft_);
-  permute(w_, ego_shape_, &wt_);
+  if (!separable_) {
+    permute(f_, bs_shape_, &ft_);
+    permute(w_, ego_shape_, &wt_);
+  }
   return true;
 }
 
@@ -313,6 +336,7 @@ void FMomp::setWindows(const Support& centre, const std::array<int, kNumDims>& s
     }
   }
   ++generation_;
+  for (auto& v : resp1d_valid_) v.fill(false);
   std::fill_n(zf_valid_.begin(), ncand_[kAodAz] * ncand_[kAodEl], false);
   std::fill_n(zw_valid_.begin(), ncand_[kAoaAz] * ncand_[kAoaEl], false);
 }
@@ -354,6 +378,10 @@ void FMomp::ensureZfRow(int p3) {
   // Line of fixed vertical atom u: L[mn cols + c] = sum_r F(c rows + r, mn) conj(a(u))_r, then
   // zeta^F_mn(v, u) = sum_c L[mn cols + c] conj(a(v))_c for every window atom v.
   ++stats_.line_fills;
+  if (separable_) {
+    for (int p2 = 0; p2 < n2; ++p2) separableZf(p2, p3);
+    return;
+  }
   const int rows = bs_shape_.rows;
   const int cols = bs_shape_.columns;
   steer1d(grid_.spatialFrequency(cand_[kAodEl][p3]), true, steer_1d_.data(), rows);
@@ -375,6 +403,10 @@ void FMomp::ensureZfColumn(int p2) {
   if (all_valid) return;
   // Line of fixed horizontal atom v on the permuted copy, then every window atom u.
   ++stats_.line_fills;
+  if (separable_) {
+    for (int p3 = 0; p3 < n3; ++p3) separableZf(p2, p3);
+    return;
+  }
   const int rows = bs_shape_.rows;
   const int cols = bs_shape_.columns;
   steer1d(grid_.spatialFrequency(cand_[kAodAz][p2]), true, steer_1d_.data(), cols);
@@ -401,6 +433,10 @@ void FMomp::ensureZwRow(int p5) {
     return;
   // zeta^W_mn(v, u) = sum_{c, r} conj(breve W(c rows + r, mn)) a(v)_c a(u)_r.
   ++stats_.line_fills;
+  if (separable_) {
+    for (int p4 = 0; p4 < n4; ++p4) separableZw(p4, p5);
+    return;
+  }
   const int rows = ego_shape_.rows;
   const int cols = ego_shape_.columns;
   steer1d(grid_.spatialFrequency(cand_[kAoaEl][p5]), false, steer_1d_.data(), rows);
@@ -421,6 +457,10 @@ void FMomp::ensureZwColumn(int p4) {
   for (int p5 = 0; p5 < n5; ++p5) all_valid &= zw_valid_[p5 * n4 + p4];
   if (all_valid) return;
   ++stats_.line_fills;
+  if (separable_) {
+    for (int p5 = 0; p5 < n5; ++p5) separableZw(p4, p5);
+    return;
+  }
   const int rows = ego_shape_.rows;
   const int cols = ego_shape_.columns;
   steer1d(grid_.spatialFrequency(cand_[kAoaAz][p4]), false, steer_1d_.data(), cols);
@@ -436,6 +476,70 @@ void FMomp::ensureZwColumn(int p4) {
     zw_table_.viewAt(static_cast<Eigen::Index>(e) * mns_, mns_, 1) = tmp.col(p5);
     storeZwNorms(e);
     zw_valid_[e] = true;
+  }
+}
+
+const cd* FMomp::response1d(int dim, int p) {
+  cd* out = resp1d_[dim].data() + static_cast<Eigen::Index>(p) * mns_;
+  if (resp1d_valid_[dim][p]) return out;
+  // Every atom of the window at once (one product instead of a matrix-vector product each):
+  // h = F_h^T conj(a(v)), v = F_v^T conj(a(u)) at the BS, W_h^H a(v), W_v^H a(u) at the ego.
+  const int n = ncand_[dim];
+  MapC all = resp1d_[dim].viewAt(0, mns_, n);
+  const int cols_t = bs_shape_.columns, rows_t = bs_shape_.rows;
+  const int cols_r = ego_shape_.columns, rows_r = ego_shape_.rows;
+  switch (dim) {
+    case kAodAz:
+      blockedProduct<false>(ConstMapC(fh_, cols_t, mns_), steer_[kAodAz].viewAt(0, cols_t, n),
+                            &all);
+      break;
+    case kAodEl:
+      blockedProduct<false>(ConstMapC(fv_, rows_t, mns_), steer_[kAodEl].viewAt(0, rows_t, n),
+                            &all);
+      break;
+    case kAoaAz:
+      blockedProduct<true>(ConstMapC(wh_, cols_r, mns_), steer_[kAoaAz].viewAt(0, cols_r, n), &all);
+      break;
+    default:
+      blockedProduct<true>(ConstMapC(wv_, rows_r, mns_), steer_[kAoaEl].viewAt(0, rows_r, n), &all);
+      break;
+  }
+  std::fill_n(resp1d_valid_[dim].begin(), n, true);
+  return out;
+}
+
+void FMomp::separableZf(int p2, int p3) {
+  const int e = p3 * ncand_[kAodAz] + p2;
+  if (zf_valid_[e]) return;
+  const Eigen::Map<const Eigen::VectorXcd> h(response1d(kAodAz, p2), mns_);
+  const Eigen::Map<const Eigen::VectorXcd> v(response1d(kAodEl, p3), mns_);
+  zf_table_.viewAt(static_cast<Eigen::Index>(e) * mns_, mns_, 1) = h.cwiseProduct(v);
+  zf_valid_[e] = true;
+  zf_q_key_[e] = -1;
+}
+
+void FMomp::separableZw(int p4, int p5) {
+  const int e = p5 * ncand_[kAoaAz] + p4;
+  if (zw_valid_[e]) return;
+  const Eigen::Map<const Eigen::VectorXcd> h(response1d(kAoaAz, p4), mns_);
+  const Eigen::Map<const Eigen::VectorXcd> v(response1d(kAoaEl, p5), mns_);
+  cd* out = zw_table_.data() + static_cast<Eigen::Index>(e) * mns_;
+  Eigen::Map<Eigen::VectorXcd>(out, mns_) = h.cwiseProduct(v);
+  whiten(out, out);
+  storeZwNorms(e);
+  zw_valid_[e] = true;
+}
+
+void FMomp::whiten(const cd* x, cd* out) const {
+  // L_m^{-1} is lower triangular: row n only needs x_m[0..n], so in place works bottom-up.
+  for (int m = 0; m < m_; ++m) {
+    const Eigen::Index c = static_cast<Eigen::Index>(m) * ns_;
+    const cd* l = l_inv_ + c * ns_;  // column-major N_s x N_s block
+    for (int n = ns_ - 1; n >= 0; --n) {
+      cd sum(0.0, 0.0);
+      for (int k = 0; k <= n; ++k) sum += l[static_cast<Eigen::Index>(k) * ns_ + n] * x[c + k];
+      out[c + n] = sum;
+    }
   }
 }
 
@@ -673,6 +777,16 @@ void FMomp::zetaF(int j2, int j3, cd* out) {
   const int cols = bs_shape_.columns;
   const double v = grid_.spatialFrequency(j2);
   const double u = grid_.spatialFrequency(j3);
+  if (separable_) {
+    Eigen::Map<Eigen::VectorXcd> zf(out, mns_);
+    Eigen::Map<Eigen::VectorXcd> tmp(resp_tmp_.data(), mns_);
+    steer1d(v, true, a_t_.data(), cols);
+    zf.noalias() = ConstMapC(fh_, cols, mns_).transpose() * a_t_.head(cols);
+    steer1d(u, true, a_t_.data(), rows);
+    tmp.noalias() = ConstMapC(fv_, rows, mns_).transpose() * a_t_.head(rows);
+    zf.array() *= tmp.array();
+    return;
+  }
   steer1d(u, true, a_t_.data(), rows);
   const cd step = std::polar(1.0, kPi * v);
   cd phase = step;
@@ -689,6 +803,17 @@ void FMomp::zetaW(int j4, int j5, cd* out) {
   const int cols = ego_shape_.columns;
   const double v = grid_.spatialFrequency(j4);
   const double u = grid_.spatialFrequency(j5);
+  if (separable_) {
+    Eigen::Map<Eigen::VectorXcd> zw(out, mns_);
+    Eigen::Map<Eigen::VectorXcd> tmp(resp_tmp_.data(), mns_);
+    steer1d(v, false, a_r_.data(), cols);
+    zw.noalias() = ConstMapC(wh_, cols, mns_).adjoint() * a_r_.head(cols);
+    steer1d(u, false, a_r_.data(), rows);
+    tmp.noalias() = ConstMapC(wv_, rows, mns_).adjoint() * a_r_.head(rows);
+    zw.array() *= tmp.array();
+    whiten(out, out);
+    return;
+  }
   steer1d(u, false, a_r_.data(), rows);
   const cd step = std::polar(1.0, -kPi * v);
   cd phase = step;
@@ -826,29 +951,56 @@ void FMomp::ensureCoarseTables() {
   t1_.reserve(static_cast<Eigen::Index>(ego_shape_.columns) * nue);
   nrm_.reserve(static_cast<Eigen::Index>(nrc) * ntc);
 
-  // zeta^F of the coarse BS grid, entry t = iu nvb + iv, through the lines of fixed u.
-  {
-    const int rows = bs_shape_.rows;
-    const int cols = bs_shape_.columns;
-    const ConstMapC f(f_, rows, static_cast<Eigen::Index>(cols) * mns_);
-    MapC line = line_.viewAt(0, static_cast<Eigen::Index>(cols) * mns_, 1);
+  if (separable_) {
+    // Products of the 1-D responses of the coarse grids (see separableZf / separableZw).
+    coarse_h_.reserve(static_cast<Eigen::Index>(mns_) * std::max(nvb, nve));
+    coarse_v_.reserve(static_cast<Eigen::Index>(mns_) * std::max(nub, nue));
+    MapC h = coarse_h_.viewAt(0, mns_, nvb);
+    MapC v = coarse_v_.viewAt(0, mns_, nub);
+    blockedProduct<false>(ConstMapC(fh_, bs_shape_.columns, mns_), coarse_bs_v_conj_, &h);
+    blockedProduct<false>(ConstMapC(fv_, bs_shape_.rows, mns_), coarse_bs_u_conj_, &v);
     for (int iu = 0; iu < nub; ++iu) {
-      line.noalias() = f.transpose() * coarse_bs_u_conj_.col(iu);
-      const ConstMapC l(line.data(), cols, mns_);
-      MapC block = zfc_.viewAt(static_cast<Eigen::Index>(iu) * nvb * mns_, mns_, nvb);
-      transposedProduct(l, coarse_bs_v_conj_, &block);
+      for (int iv = 0; iv < nvb; ++iv) {
+        zfc_.viewAt(static_cast<Eigen::Index>(iu * nvb + iv) * mns_, mns_, 1) =
+            h.col(iv).cwiseProduct(v.col(iu));
+      }
     }
-  }
-  {
-    const int rows = ego_shape_.rows;
-    const int cols = ego_shape_.columns;
-    const ConstMapC w(w_, rows, static_cast<Eigen::Index>(cols) * mns_);
-    MapC line = line_.viewAt(0, static_cast<Eigen::Index>(cols) * mns_, 1);
+    MapC hr = coarse_h_.viewAt(0, mns_, nve);
+    MapC vr = coarse_v_.viewAt(0, mns_, nue);
+    blockedProduct<true>(ConstMapC(wh_, ego_shape_.columns, mns_), coarse_ego_v_steer_, &hr);
+    blockedProduct<true>(ConstMapC(wv_, ego_shape_.rows, mns_), coarse_ego_u_steer_, &vr);
     for (int iu = 0; iu < nue; ++iu) {
-      line.noalias() = w.adjoint() * coarse_ego_u_steer_.col(iu);
-      const ConstMapC l(line.data(), cols, mns_);
-      MapC block = zwc_.viewAt(static_cast<Eigen::Index>(iu) * nve * mns_, mns_, nve);
-      transposedProduct(l, coarse_ego_v_steer_, &block);
+      for (int iv = 0; iv < nve; ++iv) {
+        cd* out = zwc_.data() + static_cast<Eigen::Index>(iu * nve + iv) * mns_;
+        Eigen::Map<Eigen::VectorXcd>(out, mns_) = hr.col(iv).cwiseProduct(vr.col(iu));
+        whiten(out, out);
+      }
+    }
+  } else {
+    // zeta^F of the coarse BS grid, entry t = iu nvb + iv, through the lines of fixed u.
+    {
+      const int rows = bs_shape_.rows;
+      const int cols = bs_shape_.columns;
+      const ConstMapC f(f_, rows, static_cast<Eigen::Index>(cols) * mns_);
+      MapC line = line_.viewAt(0, static_cast<Eigen::Index>(cols) * mns_, 1);
+      for (int iu = 0; iu < nub; ++iu) {
+        line.noalias() = f.transpose() * coarse_bs_u_conj_.col(iu);
+        const ConstMapC l(line.data(), cols, mns_);
+        MapC block = zfc_.viewAt(static_cast<Eigen::Index>(iu) * nvb * mns_, mns_, nvb);
+        transposedProduct(l, coarse_bs_v_conj_, &block);
+      }
+    }
+    {
+      const int rows = ego_shape_.rows;
+      const int cols = ego_shape_.columns;
+      const ConstMapC w(w_, rows, static_cast<Eigen::Index>(cols) * mns_);
+      MapC line = line_.viewAt(0, static_cast<Eigen::Index>(cols) * mns_, 1);
+      for (int iu = 0; iu < nue; ++iu) {
+        line.noalias() = w.adjoint() * coarse_ego_u_steer_.col(iu);
+        const ConstMapC l(line.data(), cols, mns_);
+        MapC block = zwc_.viewAt(static_cast<Eigen::Index>(iu) * nve * mns_, mns_, nve);
+        transposedProduct(l, coarse_ego_v_steer_, &block);
+      }
     }
   }
   // breve W^T (M N_s x N_r), for g(t) = breve W h(t) as products of contiguous columns.

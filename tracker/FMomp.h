@@ -146,6 +146,15 @@ class FMomp {
   void ensureZfColumn(int p2);  // all p3 for one p2
   void ensureZwRow(int p5);
   void ensureZwColumn(int p4);
+  // Separable beams (ArrayMeasurements' Kronecker factors): zeta^F_mn(v, u) = h_mn(v) v_mn(u)
+  // with h(v) = F_h^T conj(a(v)), v(u) = F_v^T conj(a(u)), and zeta^W_m(v, u) = L_m^{-1}
+  // (W_h^H a(v) .* W_v^H a(u))_m: O(N^x + N^y) per entry instead of O(N_x N_y).
+  /// 1-D responses (M N_s) of window atom p of angle dimension `dim`, computed once per window.
+  const std::complex<double>* response1d(int dim, int p);
+  void separableZf(int p2, int p3);  ///< table entry (p2, p3) from the 1-D responses
+  void separableZw(int p4, int p5);
+  /// out_m = L_m^{-1} x_m for every m (x and out M N_s; may alias).
+  void whiten(const std::complex<double>* x, std::complex<double>* out) const;
   template <int NS>
   void computeUt(const std::complex<double>* zw);  // ut = [R_m^T conj(zeta^W_m)]_m, Q x M
 
@@ -222,9 +231,17 @@ class FMomp {
   const std::complex<double>* f_ = nullptr;      ///< [F_1..F_M], N_t x M N_s
   const std::complex<double>* w_ = nullptr;      ///< [breve W_1..], N_r x M N_s
   const std::complex<double>* gamma_ = nullptr;  ///< breve Y, N_s x M Q
-  GrowBuffer<std::complex<double>> ft_;          ///< F permuted: (c, (mn, r))
-  GrowBuffer<std::complex<double>> wt_;          ///< breve W permuted
-  GrowBuffer<std::complex<double>> res_;         ///< gamma_res, N_s x M Q
+  // Kronecker factors (null when the measurements have none): F_h, F_v, W_h, W_v, M N_s
+  // columns each, and [L_1^{-1}, ..., L_M^{-1}].
+  bool separable_ = false;
+  const std::complex<double>* fh_ = nullptr;
+  const std::complex<double>* fv_ = nullptr;
+  const std::complex<double>* wh_ = nullptr;
+  const std::complex<double>* wv_ = nullptr;
+  const std::complex<double>* l_inv_ = nullptr;
+  GrowBuffer<std::complex<double>> ft_;   ///< F permuted: (c, (mn, r))
+  GrowBuffer<std::complex<double>> wt_;   ///< breve W permuted
+  GrowBuffer<std::complex<double>> res_;  ///< gamma_res, N_s x M Q
 
   // Windows of the current path.
   std::array<std::array<int, kMaxWindow>, kNumDims> cand_{};
@@ -237,8 +254,11 @@ class FMomp {
   GrowBuffer<std::complex<double>> zw_table_;         ///< (p5 n4 + p4) -> zeta^W
   std::array<bool, kMaxWindow * kMaxWindow> zf_valid_{};
   std::array<bool, kMaxWindow * kMaxWindow> zw_valid_{};
-  GrowBuffer<double> zw_sq_table_;  ///< per zeta^W entry: ||zeta^W_m||^2 (M)
-  GrowBuffer<double> zf_q_table_;   ///< per zeta^F entry: zeta^F_m^H K zeta^F_m (M) ...
+  GrowBuffer<std::complex<double>> resp1d_[kNumDims];  ///< window atom p at p M N_s
+  std::array<std::array<bool, kMaxWindow>, kNumDims> resp1d_valid_{};
+  GrowBuffer<std::complex<double>> resp_tmp_;  ///< M N_s
+  GrowBuffer<double> zw_sq_table_;             ///< per zeta^W entry: ||zeta^W_m||^2 (M)
+  GrowBuffer<double> zf_q_table_;              ///< per zeta^F entry: zeta^F_m^H K zeta^F_m (M) ...
   std::array<int, kMaxWindow * kMaxWindow> zf_q_key_{};  ///< ... for this j_1 (-1: none)
   GrowBuffer<std::complex<double>> line_;
   GrowBuffer<std::complex<double>> entries_;
@@ -281,10 +301,12 @@ class FMomp {
 
   // Search workspaces.
   bool coarse_ready_ = false;
-  GrowBuffer<std::complex<double>> zfc_;   ///< M N_s x n_tx coarse
-  GrowBuffer<std::complex<double>> zwc_;   ///< M N_s x n_rx coarse
-  GrowBuffer<double> zwc_sq_;              ///< M x n_rx: ||zeta^W_m||^2
-  GrowBuffer<std::complex<double>> rp_;    ///< (N_s M) x Q: rows (m, n) of the residual
+  GrowBuffer<std::complex<double>> zfc_;       ///< M N_s x n_tx coarse
+  GrowBuffer<std::complex<double>> coarse_h_;  ///< M N_s x n_v: 1-D responses (separable)
+  GrowBuffer<std::complex<double>> coarse_v_;  ///< M N_s x n_u
+  GrowBuffer<std::complex<double>> zwc_;       ///< M N_s x n_rx coarse
+  GrowBuffer<double> zwc_sq_;                  ///< M x n_rx: ||zeta^W_m||^2
+  GrowBuffer<std::complex<double>> rp_;        ///< (N_s M) x Q: rows (m, n) of the residual
   GrowBuffer<std::complex<double>> g_;     ///< (N_s M) x (N_s n_delays): G_m of every coarse delay
   GrowBuffer<std::complex<double>> gk_;    ///< (N_s M) x N_s
   GrowBuffer<std::complex<double>> hh_;    ///< M N_s x n_tx: h_m(t) = G_m conj(zeta^F_m(t))

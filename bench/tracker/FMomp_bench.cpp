@@ -259,7 +259,7 @@ struct SmallProblem : SmallRadioProblem {
                                          layout.shape);
     std::array<radio::ReceiveWindow, radio::kNumEgoArrays> windows;
     windows.fill(radio::ReceiveWindow::at(20e-9));
-    synth.synthesize(set, plans, windows, {0, 0.0, 0.0}, &meas, nullptr, false);
+    synth.synthesize(set, plans, windows, {0, 0.0, 0.0}, &meas, nullptr, 1);
   }
 };
 

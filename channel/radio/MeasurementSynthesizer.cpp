@@ -1,6 +1,7 @@
 #include "channel/radio/MeasurementSynthesizer.h"
 
 #include <algorithm>
+#include <cassert>
 #include <cmath>
 #include <complex>
 #include <limits>
@@ -170,7 +171,8 @@ bool MeasurementSynthesizer::synthesize(const channel::PathSet& paths,
                                         const std::array<BeamPlan, kNumEgoArrays>& plans,
                                         const std::array<ReceiveWindow, kNumEgoArrays>& windows,
                                         const SynthesisStep& step, Measurements* out,
-                                        MeasurementDiagnostics* diagnostics, bool parallel) {
+                                        MeasurementDiagnostics* diagnostics, int num_threads) {
+  assert(num_threads >= 1);
   for (const BeamPlan& plan : plans) {
     if (!plan.empty() && !planMatches(plan)) return false;
   }
@@ -184,7 +186,7 @@ bool MeasurementSynthesizer::synthesize(const channel::PathSet& paths,
     diagnostics->step = step.step;
     diagnostics->clock_error_s = clock_.errorAt(step.time_s);
   }
-#pragma omp parallel for schedule(static, 1) if (parallel)
+#pragma omp parallel for schedule(static, 1) num_threads(num_threads) if (num_threads > 1)
   for (int a = 0; a < kNumEgoArrays; ++a) {
     synthesizeArray(a, paths[a], plans[a], windows[a], step, &out->arrays[a],
                     diagnostics != nullptr ? &diagnostics->arrays[a] : nullptr);
@@ -225,6 +227,10 @@ bool MeasurementSynthesizer::synthesizeArray(int array, const std::vector<channe
   out->num_streams = ns;
   out->num_pilots = nq;
   out->precoders = plan.precoders();
+  out->precoders_horizontal = plan.precoderHorizontal();
+  out->precoders_vertical = plan.precoderVertical();
+  out->combiners_horizontal = plan.combinerHorizontal();
+  out->combiners_vertical = plan.combinerVertical();
   const int regularised = whitenCombiners(plan, &ws, out);
   out->y_whitened.resize(ns, static_cast<Eigen::Index>(num_pairs) * nq);
 
@@ -329,6 +335,10 @@ bool MeasurementSynthesizer::synthesizeTapDomain(int array, const std::vector<ch
   out->num_streams = ns;
   out->num_pilots = nq;
   out->precoders = plan.precoders();
+  out->precoders_horizontal = plan.precoderHorizontal();
+  out->precoders_vertical = plan.precoderVertical();
+  out->combiners_horizontal = plan.combinerHorizontal();
+  out->combiners_vertical = plan.combinerVertical();
   Workspace ws;
   const int regularised = whitenCombiners(plan, &ws, out);
 

@@ -62,12 +62,13 @@ class MeasurementSynthesizer {
   const EgoArrayLayout& layout() const { return layout_; }
 
   /// Measurements of the four arrays; arrays whose plan is empty get M = 0. OpenMP across the
-  /// arrays when `parallel`. Returns false (and leaves `out` unspecified) when a non-empty
-  /// plan does not match the options and arrays (N_s, N_t, N_r).
+  /// arrays on `num_threads` (>= 1) threads; the result does not depend on it. Returns false (and
+  /// leaves `out` unspecified) when a non-empty plan does not match the options and arrays (N_s,
+  /// N_t, N_r).
   bool synthesize(const channel::PathSet& paths, const std::array<BeamPlan, kNumEgoArrays>& plans,
                   const std::array<ReceiveWindow, kNumEgoArrays>& windows,
                   const SynthesisStep& step, Measurements* out,
-                  MeasurementDiagnostics* diagnostics = nullptr, bool parallel = true);
+                  MeasurementDiagnostics* diagnostics = nullptr, int num_threads = 1);
 
   /// One array, path domain. Not re-entrant for the same `array` (one workspace per array);
   /// different arrays may run concurrently.

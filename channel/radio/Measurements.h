@@ -28,6 +28,15 @@ struct ArrayMeasurements {
   Eigen::MatrixXcd combiners_whitened;
   /// [F_1, ..., F_M], N_t x (M N_s).
   Eigen::MatrixXcd precoders;
+  /// Kronecker factors of the analog beams (BeamPlan), for receivers that exploit them:
+  /// column i of `precoders` is kron(precoders_horizontal(:, i), precoders_vertical(:, i))
+  /// (element c rows + r, as a(v) (x) a(u)), column i of [W_1, ..., W_M] likewise of the
+  /// combiner factors (not whitened). N^x x (M N_s) and N^y x (M N_s); all four empty when
+  /// the beams are not separable.
+  Eigen::MatrixXcd precoders_horizontal;
+  Eigen::MatrixXcd precoders_vertical;
+  Eigen::MatrixXcd combiners_horizontal;
+  Eigen::MatrixXcd combiners_vertical;
   /// [L_1^{-1}, ..., L_M^{-1}], N_s x (M N_s), lower triangular blocks: breve W_m^H =
   /// L_m^{-1} W_m^H, so with the Kronecker factors of the receiver's own BeamPlan
   /// breve W_m^H a(az, el) = L_m^{-1} ((W_h^H a_h) .* (W_v^H a_v)) costs columns + rows.

@@ -147,7 +147,7 @@ Scene makeScene() {
                                        sc.bs.shape, sc.layout.shape);
   std::array<radio::ReceiveWindow, radio::kNumEgoArrays> windows;
   windows.fill(radio::ReceiveWindow::at(30e-9));
-  EXPECT_TRUE(synth.synthesize(set, plans, windows, {1, 0.0, 0.0}, &sc.meas, nullptr, false));
+  EXPECT_TRUE(synth.synthesize(set, plans, windows, {1, 0.0, 0.0}, &sc.meas, nullptr, 1));
   return sc;
 }
 

@@ -74,7 +74,7 @@ radio::Measurements measure(radio::MeasurementSynthesizer* synth, const std::vec
   plans[kArray] = plan;
   std::array<radio::ReceiveWindow, radio::kNumEgoArrays> windows;
   windows.fill(radio::ReceiveWindow::at(kWindowStart_s));
-  const bool ok = synth->synthesize(set, plans, windows, {step, 0.0, 0.0}, &meas, nullptr, false);
+  const bool ok = synth->synthesize(set, plans, windows, {step, 0.0, 0.0}, &meas, nullptr, 1);
   EXPECT_TRUE(ok);
   return meas;
 }
@@ -124,6 +124,43 @@ TEST(FMompTest, XiEqualsExplicitUpsilonPsiColumn) {
     }
     Eigen::MatrixXcd xi;
     ASSERT_TRUE(fmomp.xi(meas.arrays[kArray], meas.sqrt_tx_power, j, &xi));
+    const Eigen::VectorXcd expected = upsilon * explicitDictionaryColumn(fmomp, j);
+    const Eigen::Map<const Eigen::VectorXcd> got(xi.data(), xi.size());
+    EXPECT_LT((got - expected).norm(), 1e-12 * expected.norm()) << "trial " << trial;
+  }
+}
+
+/// The measurements without the beams' Kronecker factors: F-MOMP falls back to the full
+/// N_t x (M N_s) and N_r x (M N_s) matrices.
+radio::ArrayMeasurements withoutFactors(radio::ArrayMeasurements m) {
+  m.precoders_horizontal.resize(0, 0);
+  m.precoders_vertical.resize(0, 0);
+  m.combiners_horizontal.resize(0, 0);
+  m.combiners_vertical.resize(0, 0);
+  return m;
+}
+
+TEST(FMompTest, XiWithoutKroneckerFactorsEqualsExplicitColumn) {
+  const SmallProblem sp;
+  radio::MeasurementSynthesizer synth(sp.radio, sp.bs, sp.layout);
+  FMomp fmomp(sp.options, sp.radio, sp.bs.shape, sp.layout.shape);
+  const FMompGrid& grid = fmomp.grid();
+  std::mt19937_64 rng(8);
+  const BeamPlan plan = randomPlan(sp.radio.num_measurements, sp.radio.num_streams, sp.bs.shape,
+                                   sp.layout.shape, &rng);
+  const radio::Measurements meas = measure(&synth, {}, plan);
+  ASSERT_GT(meas.arrays[kArray].precoders_horizontal.size(), 0);
+  const radio::ArrayMeasurements full = withoutFactors(meas.arrays[kArray]);
+  const Eigen::MatrixXcd upsilon =
+      explicitMeasurementMatrix(full, meas.delayed_pilots, meas.sqrt_tx_power);
+  for (int trial = 0; trial < 10; ++trial) {
+    Support j;
+    for (int k = 0; k < kNumDims; ++k) {
+      std::uniform_int_distribution<int> pick(grid.lo(k), grid.hi(k));
+      j[k] = pick(rng);
+    }
+    Eigen::MatrixXcd xi;
+    ASSERT_TRUE(fmomp.xi(full, meas.sqrt_tx_power, j, &xi));
     const Eigen::VectorXcd expected = upsilon * explicitDictionaryColumn(fmomp, j);
     const Eigen::Map<const Eigen::VectorXcd> got(xi.data(), xi.size());
     EXPECT_LT((got - expected).norm(), 1e-12 * expected.norm()) << "trial " << trial;
@@ -271,6 +308,56 @@ TEST(FMompTest, OffGridPathsAtHighSnrWithinHalfAGridStep) {
   std::printf(
       "worst off-grid errors (grid steps): delay %.3f aod az %.3f el %.3f aoa az %.3f el %.3f\n",
       worst[0], worst[1], worst[2], worst[3], worst[4]);
+}
+
+TEST(FMompTest, KroneckerFactorsAndFullMatricesGiveTheSameEstimates) {
+  // The separable tables are a refactoring of the same sums: tracking and acquisition on the
+  // same noisy measurements must select the same atoms with the same gains.
+  radio::RadioOptions radio;
+  const radio::BsArray bs;
+  const radio::EgoArrayLayout layout;
+  radio::MeasurementSynthesizer synth(radio, bs, layout);
+  FMomp separable(FMompOptions{}, radio);
+  FMomp full(FMompOptions{}, radio);
+  const FMompGrid& grid = separable.grid();
+  const MultiPathCase c = fivePaths();
+  std::vector<Path> paths;
+  std::vector<PathPrior> priors(3);
+  std::vector<Support> supports;
+  for (int l = 0; l < 3; ++l) {
+    paths.push_back(pathOnSupport(grid, c.supports[l], c.gains[l], bs, layout));
+    supports.push_back(c.supports[l]);
+    priors[l].valid = true;
+    priors[l].support = c.supports[l];
+    priors[l].support[kAodAz] += 2;
+    priors[l].support[kAoaEl] -= 1;
+  }
+  const auto expectSame = [](const ArrayChannelEstimate& a, const ArrayChannelEstimate& b,
+                             const char* what) {
+    ASSERT_EQ(a.num_detected, b.num_detected) << what;
+    ASSERT_EQ(a.paths.size(), b.paths.size()) << what;
+    for (std::size_t i = 0; i < a.paths.size(); ++i) {
+      EXPECT_EQ(a.paths[i].support, b.paths[i].support) << what << " path " << i;
+      EXPECT_LT(std::abs(a.paths[i].gain - b.paths[i].gain), 1e-9 * std::abs(b.paths[i].gain))
+          << what << " path " << i;
+    }
+  };
+  const BeamPlan plan = trackingPlanFor(grid, supports, radio, bs.shape, layout.shape);
+  const radio::Measurements meas = measure(&synth, paths, plan, 7);
+  ArrayChannelEstimate a, b;
+  separable.estimate(meas.arrays[kArray], meas.sqrt_tx_power, meas.noise_variance_w, priors, &a);
+  full.estimate(withoutFactors(meas.arrays[kArray]), meas.sqrt_tx_power, meas.noise_variance_w,
+                priors, &b);
+  EXPECT_EQ(a.num_detected, 3);
+  expectSame(a, b, "tracking");
+
+  const BeamPlan access = BeamPlan::initialAccess(radio.num_measurements_acquisition,
+                                                  radio.num_streams, bs.shape, layout.shape);
+  const radio::Measurements acq = measure(&synth, paths, access, 8);
+  separable.acquire(acq.arrays[kArray], acq.sqrt_tx_power, acq.noise_variance_w, &a);
+  full.acquire(withoutFactors(acq.arrays[kArray]), acq.sqrt_tx_power, acq.noise_variance_w, &b);
+  EXPECT_GE(a.num_detected, 1);
+  expectSame(a, b, "acquisition");
 }
 
 }  // namespace

@@ -62,7 +62,7 @@ radio::Measurements measure(const SmallProblem& sp, const FMompGrid& grid,
   std::array<radio::ReceiveWindow, radio::kNumEgoArrays> windows;
   windows.fill(radio::ReceiveWindow::at(20e-9));
   radio::Measurements meas;
-  EXPECT_TRUE(synth.synthesize(set, plans, windows, {0, 0.0, 0.0}, &meas, nullptr, false));
+  EXPECT_TRUE(synth.synthesize(set, plans, windows, {0, 0.0, 0.0}, &meas, nullptr, 1));
   return meas;
 }
 

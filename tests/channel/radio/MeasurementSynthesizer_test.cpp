@@ -202,9 +202,9 @@ TEST(MeasurementSynthesizerTest, ReproducibleAndIndependentOfThreads) {
   }
   const SynthesisStep step{5, 0.05, 0.01};
   Measurements parallel, serial, again, next_step;
-  ASSERT_TRUE(synth.synthesize(paths, plans, windows, step, &parallel, nullptr, true));
-  ASSERT_TRUE(synth.synthesize(paths, plans, windows, step, &serial, nullptr, false));
-  ASSERT_TRUE(synth.synthesize(paths, plans, windows, step, &again, nullptr, true));
+  ASSERT_TRUE(synth.synthesize(paths, plans, windows, step, &parallel, nullptr, 4));
+  ASSERT_TRUE(synth.synthesize(paths, plans, windows, step, &serial, nullptr, 1));
+  ASSERT_TRUE(synth.synthesize(paths, plans, windows, step, &again, nullptr, 2));
   ASSERT_TRUE(synth.synthesize(paths, plans, windows, {6, 0.06, 0.01}, &next_step, nullptr));
   for (int a = 0; a < kNumEgoArrays; ++a) {
     EXPECT_EQ(parallel.arrays[a].y_whitened, serial.arrays[a].y_whitened);
