@@ -28,7 +28,8 @@ ReceiverLoop::ReceiverLoop(const CosimConfig& config, const radio::BsArray& bs)
   if (!config.tracker.vochat_model.empty() || !config.tracker.vpchat_model.empty()) {
     tracker::nets::setNetThreads(1);  // the per-step budget is one core's
     chat_.emplace(tracker::nets::ChatTracker::fromFiles(
-        config.tracker.vochat_model, config.tracker.vpchat_model, config.ego_arrays));
+        config.tracker.vochat_model, config.tracker.vpchat_model,
+        tracker::LocalizationGeometry{bs, config.ego_arrays}));
   }
   if (config.tracker.ukf) {
     // The receiver knows its sensors' data-sheet noise, not their realisations.

@@ -445,6 +445,36 @@ PositionDataset positionSamples(const std::vector<TrajectoryRecord>& records, Ch
 
 // ---- train ------------------------------------------------------------------------------
 
+/// Round 1 on `data`; then each further round replays the train trajectories with the net so
+/// far (its own histories, as in the loop), reports that closed-loop error, and fine-tunes on
+/// `data` plus the own-history samples; saves the net.
+template <typename Net, typename Dataset, typename MakeChat, typename OwnSamples>
+void trainRounds(const TrainRequest& r, int epochs, const std::vector<TrajectoryRecord>& train,
+                 double prior, bool position, const char* error_name, const Dataset& data, Net* net,
+                 const MakeChat& make_chat, const OwnSamples& own_samples,
+                 std::vector<LossRow>* rows, std::ostream& progress) {
+  reportRound(
+      tracker::nets::Trainer(trainerOptions(r, epochs, 1, rows, progress)).train(*net, data), 1,
+      progress);
+  for (int round = 2; round <= r.rounds + 1; ++round) {
+    ChatTracker chat = make_chat(copyOf(*net, r.out_model));
+    const std::vector<std::vector<ReplayStep>> replays = replayAll(train, chat, prior);
+    reportClosedLoop(train, replays, position,
+                     "round " + std::to_string(round - 1) + " net, own-history " + error_name +
+                         " on the train trajectories",
+                     progress);
+    if (round > r.rounds) break;
+    Dataset more = data;
+    appendSamples(&more, own_samples(chat, replays));
+    progress << "round " << round << ": fine-tuning on " << more.size()
+             << " samples (truth and own-history inputs)\n";
+    reportRound(tracker::nets::Trainer(trainerOptions(r, r.finetune_epochs, round, rows, progress))
+                    .train(*net, more),
+                round, progress);
+  }
+  net->save(r.out_model);
+}
+
 void runTrain(const TrainRequest& r, std::ostream& progress) {
   if (r.kind != "vo" && r.kind != "vp")
     throw std::invalid_argument("cosim train: the network is 'vo' or 'vp', not '" + r.kind + "'");
@@ -482,28 +512,15 @@ void runTrain(const TrainRequest& r, std::ostream& progress) {
     o.chansta.num_paths = inputs.num_paths;
     o.seed = r.seed;
     OrientationNet net(o);
-    reportRound(
-        tracker::nets::Trainer(trainerOptions(r, epochs, 1, &rows, progress)).train(net, data), 1,
-        progress);
-    for (int round = 2; round <= r.rounds + 1; ++round) {
-      // Own histories (as in the loop) of the net so far, on the train trajectories.
-      ChatTracker chat(copyOf(net, r.out_model), std::nullopt, geometryOf(inputs));
-      const std::vector<std::vector<ReplayStep>> replays = replayAll(train, chat, prior);
-      reportClosedLoop(train, replays, false,
-                       "round " + std::to_string(round - 1) +
-                           " net, own-history heading error on the train trajectories",
-                       progress);
-      if (round > r.rounds) break;
-      OrientationDataset more = data;
-      appendSamples(&more, orientationSamples(train, inputs, &replays));
-      progress << "round " << round << ": fine-tuning on " << more.size()
-               << " samples (truth and own-history inputs)\n";
-      reportRound(
-          tracker::nets::Trainer(trainerOptions(r, r.finetune_epochs, round, &rows, progress))
-              .train(net, more),
-          round, progress);
-    }
-    net.save(r.out_model);
+    trainRounds(
+        r, epochs, train, prior, false, "heading error", data, &net,
+        [&](OrientationNet n) {
+          return ChatTracker(std::move(n), std::nullopt, geometryOf(inputs));
+        },
+        [&](ChatTracker&, const std::vector<std::vector<ReplayStep>>& replays) {
+          return orientationSamples(train, inputs, &replays);
+        },
+        &rows, progress);
   } else {
     const tracker::nets::ChanStaOptions c = vo->options().chansta;
     if (c.num_paths != inputs.num_paths)
@@ -520,28 +537,15 @@ void runTrain(const TrainRequest& r, std::ostream& progress) {
     o.chansta.num_paths = c.num_paths;
     o.seed = r.seed;
     PositionNet net(o);
-    reportRound(
-        tracker::nets::Trainer(trainerOptions(r, epochs, 1, &rows, progress)).train(net, data), 1,
-        progress);
-    for (int round = 2; round <= r.rounds + 1; ++round) {
-      ChatTracker chat(OrientationNet::load(r.vo_model), copyOf(net, r.out_model),
-                       geometryOf(inputs));
-      const std::vector<std::vector<ReplayStep>> replays = replayAll(train, chat, prior);
-      reportClosedLoop(train, replays, true,
-                       "round " + std::to_string(round - 1) +
-                           " net, own-history position error on the train trajectories",
-                       progress);
-      if (round > r.rounds) break;
-      PositionDataset more = data;
-      appendSamples(&more, positionSamples(train, chat, prior, /*own_history=*/true));
-      progress << "round " << round << ": fine-tuning on " << more.size()
-               << " samples (truth and own-history inputs)\n";
-      reportRound(
-          tracker::nets::Trainer(trainerOptions(r, r.finetune_epochs, round, &rows, progress))
-              .train(net, more),
-          round, progress);
-    }
-    net.save(r.out_model);
+    trainRounds(
+        r, epochs, train, prior, true, "position error", data, &net,
+        [&](PositionNet n) {
+          return ChatTracker(OrientationNet::load(r.vo_model), std::move(n), geometryOf(inputs));
+        },
+        [&](ChatTracker& chat, const std::vector<std::vector<ReplayStep>>&) {
+          return positionSamples(train, chat, prior, /*own_history=*/true);
+        },
+        &rows, progress);
   }
   finishTraining(r, rows, msSince(t0) / 1000.0, progress);
 }

@@ -463,6 +463,19 @@ def main():
         md.append("Jobs: " + ", ".join(f"{n} {s}" for s, n in sorted(counts.items())) +
                   f" (of {len(jobs)}). Swept axes: " +
                   (", ".join(f"`{a}`" for a in axes) if axes else "none") + ".\n")
+    if pooled or pooled_o:
+        md.append("\n## All jobs pooled\n\n")
+        md.append("Percentiles over every step of every finished job (the CDFs below).\n\n")
+        rows = []
+        for e, v in pooled.items():
+            p = percentiles(v)
+            rows.append([f"{e} position [m]", len(v), fmt(p["p50"]), fmt(p["p80"]),
+                         fmt(p["p95"]), fmt(p["mean"])])
+        for e, v in pooled_o.items():
+            p = percentiles(v)
+            rows.append([f"{e} orientation [deg]", len(v), fmt(p["p50"]), fmt(p["p80"]),
+                         fmt(p["p95"]), fmt(p["mean"])])
+        md.append(md_table(["estimator", "steps", "p50", "p80", "p95", "mean"], rows))
     md.append("\n## Metrics per job\n\n")
     md.append("Position errors [m] (p50 / p95 over the steps with a fix), from summary.json.\n\n")
     header = ["job", "status"] + [f"`{k}`" for k in table_axes] + ["mean speed [km/h]"]

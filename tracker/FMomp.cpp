@@ -369,113 +369,63 @@ void FMomp::storeZwNorms(int e) {
       zw.colwise().squaredNorm().transpose();
 }
 
-void FMomp::ensureZfRow(int p3) {
-  const int n2 = ncand_[kAodAz];
-  const int base = p3 * n2;
-  if (std::all_of(zf_valid_.begin() + base, zf_valid_.begin() + base + n2,
-                  [](bool v) { return v; }))
-    return;
-  // Line of fixed vertical atom u: L[mn cols + c] = sum_r F(c rows + r, mn) conj(a(u))_r, then
-  // zeta^F_mn(v, u) = sum_c L[mn cols + c] conj(a(v))_c for every window atom v.
-  ++stats_.line_fills;
-  if (separable_) {
-    for (int p2 = 0; p2 < n2; ++p2) separableZf(p2, p3);
-    return;
-  }
-  const int rows = bs_shape_.rows;
-  const int cols = bs_shape_.columns;
-  steer1d(grid_.spatialFrequency(cand_[kAodEl][p3]), true, steer_1d_.data(), rows);
-  const ConstMapC f(f_, rows, static_cast<Eigen::Index>(cols) * mns_);
-  MapC line = line_.viewAt(0, static_cast<Eigen::Index>(cols) * mns_, 1);
-  line.noalias() = f.transpose() * steer_1d_.head(rows);
-  const ConstMapC l(line.data(), cols, mns_);
-  MapC block = zf_table_.viewAt(static_cast<Eigen::Index>(base) * mns_, mns_, n2);
-  transposedProduct(l, steer_[kAodAz].viewAt(0, cols, n2), &block);
-  std::fill_n(zf_valid_.begin() + base, n2, true);
-  std::fill_n(zf_q_key_.begin() + base, n2, -1);
-}
-
-void FMomp::ensureZfColumn(int p2) {
-  const int n2 = ncand_[kAodAz];
-  const int n3 = ncand_[kAodEl];
+void FMomp::ensureLine(int dim, int p) {
+  // The table line of one fixed window atom p of `dim`: every atom of the other dimension of
+  // the same side (zeta^F: AoD az / el at the BS, zeta^W: AoA az / el at the ego array).
+  const bool bs_side = dim == kAodAz || dim == kAodEl;
+  const int az = bs_side ? kAodAz : kAoaAz;
+  const int el = bs_side ? kAodEl : kAoaEl;
+  const int other = dim == az ? el : az;
+  const int n_az = ncand_[az];
+  const int n_other = ncand_[other];
+  std::array<bool, kMaxWindow * kMaxWindow>& valid = bs_side ? zf_valid_ : zw_valid_;
+  const auto entry = [&](int q) { return dim == az ? q * n_az + p : p * n_az + q; };
   bool all_valid = true;
-  for (int p3 = 0; p3 < n3; ++p3) all_valid &= zf_valid_[p3 * n2 + p2];
-  if (all_valid) return;
-  // Line of fixed horizontal atom v on the permuted copy, then every window atom u.
-  ++stats_.line_fills;
-  if (separable_) {
-    for (int p3 = 0; p3 < n3; ++p3) separableZf(p2, p3);
-    return;
-  }
-  const int rows = bs_shape_.rows;
-  const int cols = bs_shape_.columns;
-  steer1d(grid_.spatialFrequency(cand_[kAodAz][p2]), true, steer_1d_.data(), cols);
-  const ConstMapC ft(ft_.data(), cols, static_cast<Eigen::Index>(rows) * mns_);
-  MapC line = line_.viewAt(0, static_cast<Eigen::Index>(rows) * mns_, 1);
-  line.noalias() = ft.transpose() * steer_1d_.head(cols);
-  const ConstMapC l(line.data(), rows, mns_);
-  MapC tmp = entries_.viewAt(0, mns_, n3);
-  transposedProduct(l, steer_[kAodEl].viewAt(0, rows, n3), &tmp);
-  for (int p3 = 0; p3 < n3; ++p3) {
-    const int e = p3 * n2 + p2;
-    if (zf_valid_[e]) continue;
-    zf_table_.viewAt(static_cast<Eigen::Index>(e) * mns_, mns_, 1) = tmp.col(p3);
-    zf_valid_[e] = true;
-    zf_q_key_[e] = -1;
-  }
-}
-
-void FMomp::ensureZwRow(int p5) {
-  const int n4 = ncand_[kAoaAz];
-  const int base = p5 * n4;
-  if (std::all_of(zw_valid_.begin() + base, zw_valid_.begin() + base + n4,
-                  [](bool v) { return v; }))
-    return;
-  // zeta^W_mn(v, u) = sum_{c, r} conj(breve W(c rows + r, mn)) a(v)_c a(u)_r.
-  ++stats_.line_fills;
-  if (separable_) {
-    for (int p4 = 0; p4 < n4; ++p4) separableZw(p4, p5);
-    return;
-  }
-  const int rows = ego_shape_.rows;
-  const int cols = ego_shape_.columns;
-  steer1d(grid_.spatialFrequency(cand_[kAoaEl][p5]), false, steer_1d_.data(), rows);
-  const ConstMapC w(w_, rows, static_cast<Eigen::Index>(cols) * mns_);
-  MapC line = line_.viewAt(0, static_cast<Eigen::Index>(cols) * mns_, 1);
-  line.noalias() = w.adjoint() * steer_1d_.head(rows);
-  const ConstMapC l(line.data(), cols, mns_);
-  MapC block = zw_table_.viewAt(static_cast<Eigen::Index>(base) * mns_, mns_, n4);
-  transposedProduct(l, steer_[kAoaAz].viewAt(0, cols, n4), &block);
-  for (int p4 = 0; p4 < n4; ++p4) storeZwNorms(base + p4);
-  std::fill_n(zw_valid_.begin() + base, n4, true);
-}
-
-void FMomp::ensureZwColumn(int p4) {
-  const int n4 = ncand_[kAoaAz];
-  const int n5 = ncand_[kAoaEl];
-  bool all_valid = true;
-  for (int p5 = 0; p5 < n5; ++p5) all_valid &= zw_valid_[p5 * n4 + p4];
+  for (int q = 0; q < n_other; ++q) all_valid &= valid[entry(q)];
   if (all_valid) return;
   ++stats_.line_fills;
   if (separable_) {
-    for (int p5 = 0; p5 < n5; ++p5) separableZw(p4, p5);
+    for (int q = 0; q < n_other; ++q) {
+      const int p_az = dim == az ? p : q;
+      const int p_el = dim == az ? q : p;
+      if (bs_side) {
+        separableZf(p_az, p_el);
+      } else {
+        separableZw(p_az, p_el);
+      }
+    }
     return;
   }
-  const int rows = ego_shape_.rows;
-  const int cols = ego_shape_.columns;
-  steer1d(grid_.spatialFrequency(cand_[kAoaAz][p4]), false, steer_1d_.data(), cols);
-  const ConstMapC wt(wt_.data(), cols, static_cast<Eigen::Index>(rows) * mns_);
-  MapC line = line_.viewAt(0, static_cast<Eigen::Index>(rows) * mns_, 1);
-  line.noalias() = wt.adjoint() * steer_1d_.head(cols);
-  const ConstMapC l(line.data(), rows, mns_);
-  MapC tmp = entries_.viewAt(0, mns_, n5);
-  transposedProduct(l, steer_[kAoaEl].viewAt(0, rows, n5), &tmp);
-  for (int p5 = 0; p5 < n5; ++p5) {
-    const int e = p5 * n4 + p4;
-    if (zw_valid_[e]) continue;
-    zw_table_.viewAt(static_cast<Eigen::Index>(e) * mns_, mns_, 1) = tmp.col(p5);
-    storeZwNorms(e);
-    zw_valid_[e] = true;
+  // Full matrices: L[mn n_other + i] = sum_k X(i n_fixed + k, mn) s_k (X = F, or breve W
+  // conjugated), s the fixed atom's 1-D steering vector; element (c, r) of column mn sits at
+  // c rows + r in X, at r cols + c in its permuted copy (lines of fixed horizontal atom). Then
+  // entry (fixed, q) = sum_i L[mn n_other + i] s'_{q, i} for the window atoms s'_q of `other`.
+  const radio::UraShape& shape = bs_side ? bs_shape_ : ego_shape_;
+  const int n_fixed = dim == az ? shape.columns : shape.rows;
+  const int n_free = dim == az ? shape.rows : shape.columns;
+  const cd* x = dim == az ? (bs_side ? ft_.data() : wt_.data()) : (bs_side ? f_ : w_);
+  steer1d(grid_.spatialFrequency(cand_[dim][p]), bs_side, steer_1d_.data(), n_fixed);
+  const ConstMapC xm(x, n_fixed, static_cast<Eigen::Index>(n_free) * mns_);
+  MapC line = line_.viewAt(0, static_cast<Eigen::Index>(n_free) * mns_, 1);
+  if (bs_side) {
+    line.noalias() = xm.transpose() * steer_1d_.head(n_fixed);  // zeta^F = F^T conj(a_t)
+  } else {
+    line.noalias() = xm.adjoint() * steer_1d_.head(n_fixed);  // zeta^W = breve W^H a_r
+  }
+  const ConstMapC l(line.data(), n_free, mns_);
+  MapC tmp = entries_.viewAt(0, mns_, n_other);
+  transposedProduct(l, steer_[other].viewAt(0, n_free, n_other), &tmp);
+  GrowBuffer<cd>& table = bs_side ? zf_table_ : zw_table_;
+  for (int q = 0; q < n_other; ++q) {
+    const int e = entry(q);
+    if (valid[e]) continue;
+    table.viewAt(static_cast<Eigen::Index>(e) * mns_, mns_, 1) = tmp.col(q);
+    if (bs_side) {
+      zf_q_key_[e] = -1;
+    } else {
+      storeZwNorms(e);
+    }
+    valid[e] = true;
   }
 }
 
@@ -611,8 +561,8 @@ int FMomp::sweepNs(int dim, double* best_score) {
 int FMomp::sweep(int dim, double* best_score) {
   ++stats_.sweeps;
   // The current zeta^F and zeta^W entries must exist.
-  if (!zf_valid_[pos_[kAodEl] * ncand_[kAodAz] + pos_[kAodAz]]) ensureZfRow(pos_[kAodEl]);
-  if (!zw_valid_[pos_[kAoaEl] * ncand_[kAoaAz] + pos_[kAoaAz]]) ensureZwRow(pos_[kAoaEl]);
+  if (!zf_valid_[pos_[kAodEl] * ncand_[kAodAz] + pos_[kAodAz]]) ensureLine(kAodEl, pos_[kAodEl]);
+  if (!zw_valid_[pos_[kAoaEl] * ncand_[kAoaAz] + pos_[kAoaAz]]) ensureLine(kAoaEl, pos_[kAoaEl]);
   switch (ns_) {
     case 4:
       return sweepNs<4>(dim, best_score);
@@ -677,9 +627,9 @@ int FMomp::sweepAod(int dim, double* best_score) {
     wt_key_ = key;
   }
   if (dim == kAodAz) {
-    ensureZfRow(pos_[kAodEl]);
+    ensureLine(kAodEl, pos_[kAodEl]);
   } else {
-    ensureZfColumn(pos_[kAodAz]);
+    ensureLine(kAodAz, pos_[kAodAz]);
   }
 
   Support c{};
@@ -738,9 +688,9 @@ int FMomp::sweepAoa(int dim, double* best_score) {
     aoa_key_ = key;
   }
   if (dim == kAoaAz) {
-    ensureZwRow(pos_[kAoaEl]);
+    ensureLine(kAoaEl, pos_[kAoaEl]);
   } else {
-    ensureZwColumn(pos_[kAoaAz]);
+    ensureLine(kAoaAz, pos_[kAoaAz]);
   }
 
   Support s{};

@@ -142,10 +142,9 @@ class FMomp {
   const std::complex<double>* zwEntry(int p4, int p5) const;
   const double* zwSqEntry(int p4, int p5) const;  ///< ||zeta^W_m||^2, m = 1..M
   void storeZwNorms(int entry);
-  void ensureZfRow(int p3);     // all p2 for one p3 (fixed vertical BS atom)
-  void ensureZfColumn(int p2);  // all p3 for one p2
-  void ensureZwRow(int p5);
-  void ensureZwColumn(int p4);
+  /// Fills the table entries of window atom p of angle dimension `dim` with every window atom
+  /// of the other dimension of its side (one "line" of zeta^F or zeta^W).
+  void ensureLine(int dim, int p);
   // Separable beams (ArrayMeasurements' Kronecker factors): zeta^F_mn(v, u) = h_mn(v) v_mn(u)
   // with h(v) = F_h^T conj(a(v)), v(u) = F_v^T conj(a(u)), and zeta^W_m(v, u) = L_m^{-1}
   // (W_h^H a(v) .* W_v^H a(u))_m: O(N^x + N^y) per entry instead of O(N_x N_y).

@@ -45,11 +45,6 @@ class ChatTracker {
   /// the file (missing, corrupt, wrong kind: a VP-ChAT file given as VO-ChAT and vice versa).
   static ChatTracker fromFiles(const std::string& vochat_model, const std::string& vpchat_model,
                                const LocalizationGeometry& geometry);
-  /// TEMPORARY (until the loop passes the geometry): the default BS array (radio::BsArray{}).
-  static ChatTracker fromFiles(const std::string& vochat_model, const std::string& vpchat_model,
-                               const radio::EgoArrayLayout& ego) {
-    return fromFiles(vochat_model, vpchat_model, LocalizationGeometry{radio::BsArray{}, ego});
-  }
 
   bool hasOrientationNet() const { return vochat_.has_value(); }
   bool hasPositionNet() const { return vpchat_.has_value(); }

@@ -302,74 +302,94 @@ Trainer::Trainer(const TrainerOptions& options) : options_(options) {
   if (!options.IsValid(&why)) throw std::invalid_argument(why);
 }
 
-TrainingHistory Trainer::train(OrientationNet& net, const OrientationDataset& data) const {
+namespace {
+
+/// What training both nets shares: checks, seed, split, normalisation fitted on the training
+/// rows (`fit_norm(train rows)`), tensors, the epoch loop.
+template <typename Net, typename Dataset, typename FitNorm, typename ToTensors>
+TrainingHistory trainNet(Net& net, const Dataset& data, const char* dataset_name,
+                         const TrainerOptions& options, const FitNorm& fit_norm,
+                         const ToTensors& to_tensors, const NoiseFn& noise) {
   std::string why;
-  if (!data.IsValid(&why)) throw std::invalid_argument("OrientationDataset: " + why);
+  if (!data.IsValid(&why)) throw std::invalid_argument(std::string(dataset_name) + ": " + why);
   checkMatch(net.options().chansta, data.history_length, data.num_paths, "dataset");
-  const ThreadGuard threads(options_.num_threads);
-  torch::manual_seed(options_.seed);
+  const ThreadGuard threads(options.num_threads);
+  torch::manual_seed(options.seed);
   std::vector<std::int64_t> train_idx, val_idx;
-  split(data.size(), data.group, options_.validation_fraction, options_.seed, &train_idx, &val_idx);
-  VoChat& m = net.impl().module;
-  // Normalisation on the training split only: channels over valid paths, headings over the
-  // history inputs and the targets together (the same quantity).
-  if (options_.fit_normalization) {
-    const int n = data.size(), g = data.history_length;
-    const torch::Tensor ti = indexTensor(train_idx);
-    Normalization norm;
-    channelStats(floats(data.channels, {n, g, data.num_paths, 6}).index_select(0, ti),
-                 validTensor(data.path_valid, n, g, data.num_paths).index_select(0, ti), &norm);
+  split(data.size(), data.group, options.validation_fraction, options.seed, &train_idx, &val_idx);
+  auto& m = net.impl().module;
+  if (options.fit_normalization) net.setNormalization(fit_norm(indexTensor(train_idx)));
+  const Batchable all = to_tensors(data, m);
+  const Batchable train_set = all.select(indexTensor(train_idx));
+  const Batchable val_set = val_idx.empty() ? Batchable{} : all.select(indexTensor(val_idx));
+  const ForwardFn forward = [&m](const Batchable& b) {
+    return m->forwardNormalized(b.z, b.valid, b.history);
+  };
+  TrainingHistory h = runTraining(*m, forward, noise, train_set, val_set, options);
+  net.impl().cache.clear();  // the weights changed
+  return h;
+}
+
+template <typename Net, typename Dataset, typename ToTensors>
+double evaluateNet(const Net& net, const Dataset& data, const char* dataset_name,
+                   const ToTensors& to_tensors) {
+  std::string why;
+  if (!data.IsValid(&why)) throw std::invalid_argument(std::string(dataset_name) + ": " + why);
+  checkMatch(net.options().chansta, data.history_length, data.num_paths, "dataset");
+  auto m = net.impl().module;  // shared handle
+  const ForwardFn forward = [&m](const Batchable& b) {
+    return m->forwardNormalized(b.z, b.valid, b.history);
+  };
+  return evaluateLoss(*m, forward, to_tensors(data, m));
+}
+
+/// Channel statistics over the valid paths of the training rows `ti`.
+Normalization channelNormalization(const std::vector<float>& channels,
+                                   const std::vector<std::uint8_t>& path_valid, int n, int g,
+                                   int num_paths, const torch::Tensor& ti) {
+  Normalization norm;
+  channelStats(floats(channels, {n, g, num_paths, 6}).index_select(0, ti),
+               validTensor(path_valid, n, g, num_paths).index_select(0, ti), &norm);
+  return norm;
+}
+
+}  // namespace
+
+TrainingHistory Trainer::train(OrientationNet& net, const OrientationDataset& data) const {
+  const int n = data.size(), g = data.history_length;
+  // Headings over the history inputs and the targets together (the same quantity).
+  const auto fit = [&](const torch::Tensor& ti) {
+    Normalization norm =
+        channelNormalization(data.channels, data.path_valid, n, g, data.num_paths, ti);
     const torch::Tensor headings =
         torch::cat({floats(data.heading_history_rad, {n, g - 1}).index_select(0, ti).reshape(-1),
                     floats(data.heading_rad, {n}).index_select(0, ti)})
             .unsqueeze(1);
     norm.history_mean = meanOf(headings);
     norm.history_std = stdOf(headings);
-    net.setNormalization(norm);
-  }
-  const Batchable all = orientationTensors(data, m);
-  const Batchable train_set = all.select(indexTensor(train_idx));
-  const Batchable val_set = val_idx.empty() ? Batchable{} : all.select(indexTensor(val_idx));
+    return norm;
+  };
   const double sigma = options_.heading_history_noise_rad;
   const NoiseFn noise = [sigma](const torch::Tensor& h) {
     return sigma > 0 ? h + sigma * torch::randn_like(h) : h;
   };
-  const ForwardFn forward = [&m](const Batchable& b) {
-    return m->forwardNormalized(b.z, b.valid, b.history);
-  };
-  TrainingHistory h = runTraining(*m, forward, noise, train_set, val_set, options_);
-  net.impl().cache.clear();  // the weights changed
-  return h;
+  return trainNet(net, data, "OrientationDataset", options_, fit, orientationTensors, noise);
 }
 
 TrainingHistory Trainer::train(PositionNet& net, const PositionDataset& data) const {
-  std::string why;
-  if (!data.IsValid(&why)) throw std::invalid_argument("PositionDataset: " + why);
-  checkMatch(net.options().chansta, data.history_length, data.num_paths, "dataset");
-  const ThreadGuard threads(options_.num_threads);
-  torch::manual_seed(options_.seed);
-  std::vector<std::int64_t> train_idx, val_idx;
-  split(data.size(), data.group, options_.validation_fraction, options_.seed, &train_idx, &val_idx);
-  VpChat& m = net.impl().module;
-  if (options_.fit_normalization) {
-    const int n = data.size(), g = data.history_length;
-    const torch::Tensor ti = indexTensor(train_idx);
-    Normalization norm;
-    channelStats(floats(data.channels, {n, g, data.num_paths, 6}).index_select(0, ti),
-                 validTensor(data.path_valid, n, g, data.num_paths).index_select(0, ti), &norm);
+  const int n = data.size(), g = data.history_length;
+  const auto fit = [&](const torch::Tensor& ti) {
+    Normalization norm =
+        channelNormalization(data.channels, data.path_valid, n, g, data.num_paths, ti);
     const torch::Tensor pos = floats(data.positions_m, {n, g, 2}).index_select(0, ti);
     norm.history_mean = meanOf(pos.reshape({-1, 2}));
     norm.history_std = stdOf(pos.reshape({-1, 2}));
     const torch::Tensor corr = floats(data.correction_m, {n, 2}).index_select(0, ti);
     norm.output_mean = meanOf(corr);
     norm.output_std = stdOf(corr);
-    net.setNormalization(norm);
-  }
-  const Batchable all = positionTensors(data, m);
-  const Batchable train_set = all.select(indexTensor(train_idx));
-  const Batchable val_set = val_idx.empty() ? Batchable{} : all.select(indexTensor(val_idx));
+    return norm;
+  };
   const double sigma = options_.position_history_noise_m;
-  const int g = data.history_length;
   // Noise on the Gamma - 1 previous positions only; the current single-shot fix is the real
   // input.
   const NoiseFn noise = [sigma, g](const torch::Tensor& p) {
@@ -378,34 +398,15 @@ TrainingHistory Trainer::train(PositionNet& net, const PositionDataset& data) co
     mask.index_put_({0, g - 1, 0}, 0.0);
     return p + sigma * torch::randn_like(p) * mask;
   };
-  const ForwardFn forward = [&m](const Batchable& b) {
-    return m->forwardNormalized(b.z, b.valid, b.history);
-  };
-  TrainingHistory h = runTraining(*m, forward, noise, train_set, val_set, options_);
-  net.impl().cache.clear();  // the weights changed
-  return h;
+  return trainNet(net, data, "PositionDataset", options_, fit, positionTensors, noise);
 }
 
 double Trainer::evaluate(const OrientationNet& net, const OrientationDataset& data) {
-  std::string why;
-  if (!data.IsValid(&why)) throw std::invalid_argument("OrientationDataset: " + why);
-  checkMatch(net.options().chansta, data.history_length, data.num_paths, "dataset");
-  VoChat m = net.impl().module;  // shared handle
-  const ForwardFn forward = [&m](const Batchable& b) {
-    return m->forwardNormalized(b.z, b.valid, b.history);
-  };
-  return evaluateLoss(*m, forward, orientationTensors(data, m));
+  return evaluateNet(net, data, "OrientationDataset", orientationTensors);
 }
 
 double Trainer::evaluate(const PositionNet& net, const PositionDataset& data) {
-  std::string why;
-  if (!data.IsValid(&why)) throw std::invalid_argument("PositionDataset: " + why);
-  checkMatch(net.options().chansta, data.history_length, data.num_paths, "dataset");
-  VpChat m = net.impl().module;
-  const ForwardFn forward = [&m](const Batchable& b) {
-    return m->forwardNormalized(b.z, b.valid, b.history);
-  };
-  return evaluateLoss(*m, forward, positionTensors(data, m));
+  return evaluateNet(net, data, "PositionDataset", positionTensors);
 }
 
 }  // namespace canyon::tracker::nets
