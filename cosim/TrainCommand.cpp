@@ -370,6 +370,7 @@ std::vector<ReplayStep> replayTrajectory(const TrajectoryRecord& record, ChatTra
         wls.step(s.time_s, paths, tracker::OrientationInput::estimated(r.heading_rad));
     r.wls_ok = fix.fix.ok();
     r.wls_m = fix.fix.position_m;
+    r.wls_position_dop = fix.fix.position_dop;
     r.clock_error_s = fix.fix.clock_error_s;
     t0 = std::chrono::steady_clock::now();
     const std::optional<Eigen::Vector2d> corrected = chat.correctPosition(
@@ -578,7 +579,7 @@ void runEvaluateNets(const EvaluateRequest& r, std::ostream& progress) {
          "vochat_valid,vochat_heading_deg,orientation_error_deg,prior_orientation_error_deg,"
          "ekf_orientation_error_deg,wls_vochat_err_m,"
          "wls_true_err_m,wls_none_err_m,ekf_err_m,vpchat_err_m,vpchat_or_ekf_err_m,ukf_err_m,nets_"
-         "ms\n";
+         "ms,wls_position_dop\n";
   csv << std::setprecision(9);
   std::vector<double> orient, orient_prior, orient_ekf, wls_vo, wls_true, wls_none, ekf, vpc,
       vpc_ekf, ukf, nets_ms;
@@ -647,7 +648,7 @@ void runEvaluateNets(const EvaluateRequest& r, std::ostream& progress) {
           << ',' << cell(e_or) << ',' << cell(e_prior) << ',' << cell(e_ekf_heading) << ','
           << cell(e_wls) << ',' << cell(e_true) << ',' << cell(e_none) << ',' << cell(e_ekf) << ','
           << cell(e_vp) << ',' << cell(e_vp_ekf) << ',' << cell(e_ukf) << ',' << cell(p.nets_ms)
-          << '\n';
+          << ',' << cell(p.wls_ok ? p.wls_position_dop : NAN) << '\n';
     }
     progress << "trajectory " << rec.index << ": " << rec.steps.size() << " steps\n";
   }

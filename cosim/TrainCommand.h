@@ -2,6 +2,7 @@
 
 #include <cstdint>
 #include <iosfwd>
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
@@ -101,6 +102,7 @@ struct ReplayStep {
   double heading_rad = 0.0;  ///< compensation heading: VO-ChAT's, else the prior
   bool wls_ok = false;
   Eigen::Vector2d wls_m = Eigen::Vector2d::Zero();
+  double wls_position_dop = std::numeric_limits<double>::quiet_NaN();  ///< WlsFix::position_dop
   double clock_error_s = 0.0;
   bool vpchat_valid = false;
   Eigen::Vector2d vpchat_m = Eigen::Vector2d::Zero();

@@ -73,6 +73,8 @@ bool WlsOptions::IsValid(std::string* why) const {
   if (min_paths < 1) return fail(why, kP, "min_paths", min_paths, ">= 1");
   if (!(max_condition_number > 1.0))
     return fail(why, kP, "max_condition_number", max_condition_number, "> 1");
+  if (!(max_position_dop > 0.0))
+    return fail(why, kP, "max_position_dop", max_position_dop, "> 0 or inf");
   if (!(std::isfinite(max_path_residual_m) && max_path_residual_m > 0.0))
     return fail(why, kP, "max_path_residual_m", max_path_residual_m, "finite and > 0 (m)");
   if (max_outlier_removals < 0)
@@ -223,10 +225,23 @@ WlsFix WlsLocalizer::solve(const std::vector<GlobalPath>& selected) const {
 
     fix.rejected_outliers = removed;
     fix.condition_number = cond;
+    // o = V S^-1 U^T diag(w) b: with iid unit noise on b, cov(o) = G G^T, G = V S^-1 U^T diag(w).
+    {
+      const Eigen::MatrixXd g = svd.matrixV() * sv.cwiseInverse().asDiagonal() *
+                                svd.matrixU().transpose() * row_w.asDiagonal();
+      fix.position_dop = std::sqrt(g.topRows<2>().squaredNorm());
+    }
     fix.num_paths = num_paths;
     fix.num_unknowns = n;
     const Eigen::Vector2d position(o(0), o(1));
     const double c_t_off = o(2);
+    if (!(fix.position_dop <= options_.max_position_dop)) {
+      std::ostringstream os;
+      os << "position DOP " << fix.position_dop << " > " << options_.max_position_dop;
+      fix.status = WlsStatus::kIllConditioned;
+      fix.reason = os.str();
+      return fix;
+    }
     if (fix.residual_rms_m > options_.max_residual_rms_m) {
       std::ostringstream os;
       os << "residual RMS " << fix.residual_rms_m << " m > " << options_.max_residual_rms_m;
@@ -266,6 +281,11 @@ bool SingleShotOptions::IsValid(std::string* why) const {
   if (!wls.IsValid(why)) return false;
   if (!(clock_drift_gain >= 0.0 && clock_drift_gain <= 1.0))
     return fail(why, "SingleShotOptions", "clock_drift_gain", clock_drift_gain, "in [0, 1]");
+  if (!(clock_gate_m > 0.0))
+    return fail(why, "SingleShotOptions", "clock_gate_m", clock_gate_m, "> 0 (m) or inf");
+  if (!(clock_gate_growth_mps >= 0.0 && std::isfinite(clock_gate_growth_mps)))
+    return fail(why, "SingleShotOptions", "clock_gate_growth_mps", clock_gate_growth_mps,
+                "finite and >= 0 (m/s)");
   if (reacquire_after_no_fix < 1)
     return fail(why, "SingleShotOptions", "reacquire_after_no_fix", reacquire_after_no_fix, ">= 1");
   return true;
@@ -327,6 +347,17 @@ SingleShotResult SingleShotLocalizer::step(double time_s,
 
   out.selection = selectPaths(comp.paths, out.height_rule_c_t_off_m, geometry_, options_.selection);
   out.fix = wls_.solve(out.selection.selected);
+  if (out.fix.ok() && clock_acquired_) {
+    const double jump_m = std::abs(out.fix.c_t_off_m - out.height_rule_c_t_off_m);
+    const double gate_m =
+        options_.clock_gate_m + options_.clock_gate_growth_mps * (time_s - last_time_s_);
+    if (!(jump_m <= gate_m)) {
+      std::ostringstream os;
+      os << "clock offset " << jump_m << " m from the prediction (gate " << gate_m << " m)";
+      out.fix.status = WlsStatus::kInconsistent;
+      out.fix.reason = os.str();
+    }
+  }
 
   if (out.fix.ok()) {
     if (clock_acquired_) {

@@ -65,6 +65,10 @@ struct WlsOptions {
   int min_paths = 1;  ///< fewer selected paths give kTooFewPaths, >= 1
   /// Largest accepted condition number sigma_max / sigma_min of the weighted B, > 1.
   double max_condition_number = 1e6;
+  /// Largest accepted position dilution of precision (WlsFix::position_dop), > 0 (inf: off).
+  /// Catches fixes from paths that barely constrain the position, e.g. only reflections off
+  /// one wall seen by nearby arrays: their lines of position are almost parallel.
+  double max_position_dop = std::numeric_limits<double>::infinity();
   /// Residual-based outlier rejection (not in the paper; see the header comment).
   bool reject_outliers = true;
   /// A path is an outlier when its rows' residual ||B_l o - b_l|| (or -d_l, a scatterer
@@ -102,7 +106,11 @@ struct WlsFix {
   double clock_error_s = 0.0;     ///< -t_off: the receiver clock error of ClockOffset.h, s
   double residual_rms_m = 0.0;    ///< RMS over paths of ||B_l o - b_l||, m
   double condition_number = 0.0;  ///< of the weighted system
-  int num_paths = 0;              ///< paths in the final system
+  /// Metres of position error per metre of independent error on each unweighted row of B o = b
+  /// (sqrt of the trace of the position block of the estimator's covariance for unit row
+  /// noise), the WLS's geometry; NaN when not solved.
+  double position_dop = std::numeric_limits<double>::quiet_NaN();
+  int num_paths = 0;  ///< paths in the final system
   int num_unknowns = 0;
   std::vector<WlsPathUse> used;        ///< the final system's paths
   std::vector<int> rejected_outliers;  ///< source indices removed by outlier rejection
@@ -154,8 +162,17 @@ struct SingleShotOptions {
   /// Gain of the drift-rate update of the clock predictor (alpha-beta filter with alpha = 1),
   /// in [0, 1]; 0 holds the initial drift estimate (zero).
   double clock_drift_gain = 0.3;
-  /// Consecutive no-fix steps after which the clock offset is re-acquired, >= 1.
-  int reacquire_after_no_fix = 5;
+  /// Clock gate: a tracking fix whose v_c t_off differs from the prediction by more than
+  /// clock_gate_m + clock_gate_growth_mps (t - t_last_fix) is rejected (kInconsistent). The
+  /// receiver clock cannot jump; a fix whose clock does is built on a path mistaken for LOS,
+  /// typically a reflection off a wall parallel to an array seen through its back lobe (the
+  /// same angles as LOS, a longer delay). m, > 0 (inf: off); m/s, >= 0.
+  double clock_gate_m = 3.0;
+  double clock_gate_growth_mps = 5.0;
+  /// Consecutive steps without an accepted fix after which the clock offset is re-acquired,
+  /// >= 1. Long enough to outlast a blockage (a truck passing takes about 1 s), or the
+  /// re-acquisition would take the blockage's reflection-only fixes.
+  int reacquire_after_no_fix = 100;
 
   bool IsValid(std::string* why) const;
 };

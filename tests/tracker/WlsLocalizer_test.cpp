@@ -11,17 +11,16 @@
 
 #include <Eigen/Dense>
 
+#include "LocalizationTestScene.h"
 #include "tracker/LocalizationMetrics.h"
 #include "tracker/OrientationCompensation.h"
 #include "tracker/PathSelection.h"
 #include "tracker/WlsLocalizer.h"
-#include "LocalizationTestScene.h"
 
 namespace canyon::tracker {
 
 // ---------------------------------------------------------------------------------------------
 // The test scene, shared with the other localization tests (declared there).
-
 
 namespace {
 
@@ -335,7 +334,7 @@ TEST(SingleShotLocalizer, AcquiresAndTracksDriftingClock) {
   }
 }
 
-TEST(SingleShotLocalizer, ClockJumpAndReacquisition) {
+TEST(SingleShotLocalizer, ClockJumpIsGatedThenReacquired) {
   const LocalizationGeometry g;
   SingleShotOptions o;
   o.reacquire_after_no_fix = 3;
@@ -344,10 +343,40 @@ TEST(SingleShotLocalizer, ClockJumpAndReacquisition) {
   auto paths = [&](double e) { return firstOrderPaths(g, centre, 0.0, e, true, nullptr, nullptr); };
   ASSERT_TRUE(ssl.step(0.0, paths(5e-9), OrientationInput::estimated(0.0)).fix.ok());
   EXPECT_TRUE(ssl.clockAcquired());
-  // The receiver clock jumps by 200 ns (60 m): the height rule rejects the LOS and wall paths
+  // A drift within the gate (1 ns = 0.3 m in 10 ms, gate 3 m + 5 m/s * 10 ms) is followed.
+  SingleShotResult r = ssl.step(0.01, paths(6e-9), OrientationInput::estimated(0.0));
+  ASSERT_TRUE(r.fix.ok()) << r.fix.reason;
+  EXPECT_NEAR(r.fix.clock_error_s, 6e-9, 1e-14);
+  // A jump of 200 ns (60 m): the ground bounces alone would fit a fix with the new offset,
+  // but a receiver clock cannot jump, so the fix is rejected by the clock gate.
+  r = ssl.step(0.02, paths(206e-9), OrientationInput::estimated(0.0));
+  EXPECT_EQ(r.fix.status, WlsStatus::kInconsistent);
+  EXPECT_NE(r.fix.reason.find("clock offset"), std::string::npos) << r.fix.reason;
+  EXPECT_TRUE(ssl.clockAcquired());
+  // Two more steps without a fix make three: the offset is dropped and re-acquired.
+  for (int k = 3; k < 5; ++k) {
+    EXPECT_FALSE(ssl.step(0.01 * k, {}, OrientationInput::estimated(0.0)).fix.ok());
+  }
+  EXPECT_FALSE(ssl.clockAcquired());
+  r = ssl.step(0.05, paths(206e-9), OrientationInput::estimated(0.0));
+  ASSERT_TRUE(r.fix.ok()) << r.fix.reason;
+  EXPECT_TRUE(r.initial_access);
+  EXPECT_NEAR(r.fix.clock_error_s, 206e-9, 1e-14);
+  EXPECT_LT((r.fix.position_m - centre).norm(), 1e-6);
+}
+
+TEST(SingleShotLocalizer, ClockGateOffFollowsAJump) {
+  // With the gate off (the paper's behaviour) the height rule rejects the LOS and wall paths
   // (their z equation fails by |[phi]_3| 60 m), the ground bounces still fit (D != 0), and the
   // WLS on them recovers the new offset at once.
-  SingleShotResult r = ssl.step(0.01, paths(205e-9), OrientationInput::estimated(0.0));
+  const LocalizationGeometry g;
+  SingleShotOptions o;
+  o.clock_gate_m = std::numeric_limits<double>::infinity();
+  SingleShotLocalizer ssl(g, o);
+  const Eigen::Vector2d centre(90.0, -1.75);
+  auto paths = [&](double e) { return firstOrderPaths(g, centre, 0.0, e, true, nullptr, nullptr); };
+  ASSERT_TRUE(ssl.step(0.0, paths(5e-9), OrientationInput::estimated(0.0)).fix.ok());
+  const SingleShotResult r = ssl.step(0.01, paths(205e-9), OrientationInput::estimated(0.0));
   ASSERT_TRUE(r.fix.ok()) << r.fix.reason;
   EXPECT_FALSE(r.initial_access);
   int rejected = 0;
@@ -356,15 +385,43 @@ TEST(SingleShotLocalizer, ClockJumpAndReacquisition) {
   EXPECT_GT(rejected, 0);
   EXPECT_NEAR(r.fix.clock_error_s, 205e-9, 1e-14);
   EXPECT_LT((r.fix.position_m - centre).norm(), 1e-6);
-  // Three steps without paths: the clock offset is dropped and re-acquired at the next step.
-  for (int k = 2; k < 5; ++k) {
-    EXPECT_FALSE(ssl.step(0.01 * k, {}, OrientationInput::estimated(0.0)).fix.ok());
-  }
-  EXPECT_FALSE(ssl.clockAcquired());
-  r = ssl.step(0.05, paths(206e-9), OrientationInput::estimated(0.0));
-  ASSERT_TRUE(r.fix.ok()) << r.fix.reason;
-  EXPECT_TRUE(r.initial_access);
-  EXPECT_NEAR(r.fix.clock_error_s, 206e-9, 1e-14);
+}
+
+TEST(SingleShotLocalizer, OptionsValidation) {
+  SingleShotOptions o;
+  std::string why;
+  EXPECT_TRUE(o.IsValid(&why)) << why;
+  o.clock_gate_m = 0.0;
+  EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_NE(why.find("clock_gate_m"), std::string::npos) << why;
+  o = SingleShotOptions{};
+  o.clock_gate_growth_mps = -1.0;
+  EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_NE(why.find("clock_gate_growth_mps"), std::string::npos) << why;
+}
+
+TEST(WlsLocalizer, PositionDopIsTheCovarianceOfUnitRowNoise) {
+  // Unit weights: the estimator is ordinary least squares, cov(o) = (B^T B)^{-1} for unit iid
+  // noise on b, and the position DOP is the root of the trace of its x, y block.
+  const LocalizationGeometry g;
+  const Eigen::Vector2d centre(90.0, -1.75);
+  const std::vector<GlobalPath> all =
+      compensated(firstOrderPaths(g, centre, 0.0, 0.0, true, nullptr, nullptr), 0.0, g);
+  WlsOptions unit;
+  unit.use_gain_weights = false;
+  unit.reject_outliers = false;
+  const WlsLocalizer wls(g, unit);
+  const WlsFix fix = wls.solve(all);
+  ASSERT_TRUE(fix.ok()) << fix.reason;
+  const WlsSystem sys = wls.buildSystem(all);
+  const Eigen::MatrixXd cov = (sys.B.transpose() * sys.B).inverse();
+  EXPECT_NEAR(fix.position_dop, std::sqrt(cov(0, 0) + cov(1, 1)), 1e-9 * fix.position_dop);
+  // The gate.
+  WlsOptions strict = unit;
+  strict.max_position_dop = 0.5 * fix.position_dop;
+  const WlsFix rejected = WlsLocalizer(g, strict).solve(all);
+  EXPECT_EQ(rejected.status, WlsStatus::kIllConditioned);
+  EXPECT_NE(rejected.reason.find("position DOP"), std::string::npos) << rejected.reason;
 }
 
 // Single-array versus fused accuracy with F-MOMP-like noise (numbers for the report).
