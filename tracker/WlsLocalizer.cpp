@@ -286,6 +286,8 @@ bool SingleShotOptions::IsValid(std::string* why) const {
   if (!(clock_gate_growth_mps >= 0.0 && std::isfinite(clock_gate_growth_mps)))
     return fail(why, "SingleShotOptions", "clock_gate_growth_mps", clock_gate_growth_mps,
                 "finite and >= 0 (m/s)");
+  if (clock_confirm_fixes < 1)
+    return fail(why, "SingleShotOptions", "clock_confirm_fixes", clock_confirm_fixes, ">= 1");
   if (reacquire_after_no_fix < 1)
     return fail(why, "SingleShotOptions", "reacquire_after_no_fix", reacquire_after_no_fix, ">= 1");
   return true;
@@ -300,6 +302,7 @@ void SingleShotLocalizer::reset() {
   last_c_t_off_m_ = 0.0;
   drift_mps_ = 0.0;
   no_fix_streak_ = 0;
+  consistent_fixes_ = 0;
 }
 
 double SingleShotLocalizer::predictedCTOff_m(double time_s) const {
@@ -351,7 +354,11 @@ SingleShotResult SingleShotLocalizer::step(double time_s,
     const double jump_m = std::abs(out.fix.c_t_off_m - out.height_rule_c_t_off_m);
     const double gate_m =
         options_.clock_gate_m + options_.clock_gate_growth_mps * (time_s - last_time_s_);
-    if (!(jump_m <= gate_m)) {
+    if (jump_m <= gate_m) {
+      ++consistent_fixes_;
+    } else if (consistent_fixes_ < options_.clock_confirm_fixes) {
+      consistent_fixes_ = 0;  // not confirmed yet: follow the jump
+    } else {
       std::ostringstream os;
       os << "clock offset " << jump_m << " m from the prediction (gate " << gate_m << " m)";
       out.fix.status = WlsStatus::kInconsistent;

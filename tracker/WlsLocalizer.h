@@ -169,6 +169,10 @@ struct SingleShotOptions {
   /// same angles as LOS, a longer delay). m, > 0 (inf: off); m/s, >= 0.
   double clock_gate_m = 3.0;
   double clock_gate_growth_mps = 5.0;
+  /// The gate holds once this many consecutive fixes after the (re-)acquisition agreed with the
+  /// prediction, >= 1; before that a jump is followed (the acquisition itself may have been
+  /// wrong, and rejecting the right fixes would lock it in).
+  int clock_confirm_fixes = 5;
   /// Consecutive steps without an accepted fix after which the clock offset is re-acquired,
   /// >= 1. Long enough to outlast a blockage (a truck passing takes about 1 s), or the
   /// re-acquisition would take the blockage's reflection-only fixes.
@@ -208,6 +212,7 @@ class SingleShotLocalizer {
   double last_c_t_off_m_ = 0.0;
   double drift_mps_ = 0.0;
   int no_fix_streak_ = 0;
+  int consistent_fixes_ = 0;  ///< consecutive fixes whose clock agreed with the prediction
 };
 
 }  // namespace canyon::tracker

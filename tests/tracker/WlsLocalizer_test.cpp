@@ -343,26 +343,43 @@ TEST(SingleShotLocalizer, ClockJumpIsGatedThenReacquired) {
   auto paths = [&](double e) { return firstOrderPaths(g, centre, 0.0, e, true, nullptr, nullptr); };
   ASSERT_TRUE(ssl.step(0.0, paths(5e-9), OrientationInput::estimated(0.0)).fix.ok());
   EXPECT_TRUE(ssl.clockAcquired());
-  // A drift within the gate (1 ns = 0.3 m in 10 ms, gate 3 m + 5 m/s * 10 ms) is followed.
-  SingleShotResult r = ssl.step(0.01, paths(6e-9), OrientationInput::estimated(0.0));
-  ASSERT_TRUE(r.fix.ok()) << r.fix.reason;
-  EXPECT_NEAR(r.fix.clock_error_s, 6e-9, 1e-14);
+  // A drift within the gate (0.2 ns = 6 cm per 10 ms step, gate 3 m + 5 m/s * 10 ms) is
+  // followed; clock_confirm_fixes (5) such fixes confirm the clock.
+  SingleShotResult r;
+  for (int k = 1; k <= o.clock_confirm_fixes; ++k) {
+    r = ssl.step(0.01 * k, paths(5e-9 + 0.2e-9 * k), OrientationInput::estimated(0.0));
+    ASSERT_TRUE(r.fix.ok()) << r.fix.reason;
+    EXPECT_NEAR(r.fix.clock_error_s, 5e-9 + 0.2e-9 * k, 1e-14);
+  }
+  const double t = 0.01 * (o.clock_confirm_fixes + 1);
   // A jump of 200 ns (60 m): the ground bounces alone would fit a fix with the new offset,
   // but a receiver clock cannot jump, so the fix is rejected by the clock gate.
-  r = ssl.step(0.02, paths(206e-9), OrientationInput::estimated(0.0));
+  r = ssl.step(t, paths(206e-9), OrientationInput::estimated(0.0));
   EXPECT_EQ(r.fix.status, WlsStatus::kInconsistent);
   EXPECT_NE(r.fix.reason.find("clock offset"), std::string::npos) << r.fix.reason;
   EXPECT_TRUE(ssl.clockAcquired());
   // Two more steps without a fix make three: the offset is dropped and re-acquired.
-  for (int k = 3; k < 5; ++k) {
-    EXPECT_FALSE(ssl.step(0.01 * k, {}, OrientationInput::estimated(0.0)).fix.ok());
+  for (int k = 1; k <= 2; ++k) {
+    EXPECT_FALSE(ssl.step(t + 0.01 * k, {}, OrientationInput::estimated(0.0)).fix.ok());
   }
   EXPECT_FALSE(ssl.clockAcquired());
-  r = ssl.step(0.05, paths(206e-9), OrientationInput::estimated(0.0));
+  r = ssl.step(t + 0.03, paths(206e-9), OrientationInput::estimated(0.0));
   ASSERT_TRUE(r.fix.ok()) << r.fix.reason;
   EXPECT_TRUE(r.initial_access);
   EXPECT_NEAR(r.fix.clock_error_s, 206e-9, 1e-14);
   EXPECT_LT((r.fix.position_m - centre).norm(), 1e-6);
+}
+
+TEST(SingleShotLocalizer, UnconfirmedClockFollowsAJump) {
+  // Right after the acquisition the clock may be the wrong one: a jump is followed.
+  const LocalizationGeometry g;
+  SingleShotLocalizer ssl(g, SingleShotOptions{});
+  const Eigen::Vector2d centre(90.0, -1.75);
+  auto paths = [&](double e) { return firstOrderPaths(g, centre, 0.0, e, true, nullptr, nullptr); };
+  ASSERT_TRUE(ssl.step(0.0, paths(5e-9), OrientationInput::estimated(0.0)).fix.ok());
+  const SingleShotResult r = ssl.step(0.01, paths(205e-9), OrientationInput::estimated(0.0));
+  ASSERT_TRUE(r.fix.ok()) << r.fix.reason;
+  EXPECT_NEAR(r.fix.clock_error_s, 205e-9, 1e-14);
 }
 
 TEST(SingleShotLocalizer, ClockGateOffFollowsAJump) {
@@ -398,6 +415,10 @@ TEST(SingleShotLocalizer, OptionsValidation) {
   o.clock_gate_growth_mps = -1.0;
   EXPECT_FALSE(o.IsValid(&why));
   EXPECT_NE(why.find("clock_gate_growth_mps"), std::string::npos) << why;
+  o = SingleShotOptions{};
+  o.clock_confirm_fixes = 0;
+  EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_NE(why.find("clock_confirm_fixes"), std::string::npos) << why;
 }
 
 TEST(WlsLocalizer, PositionDopIsTheCovarianceOfUnitRowNoise) {
