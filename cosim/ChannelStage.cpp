@@ -3,6 +3,7 @@
 #include <chrono>
 #include <sstream>
 #include <stdexcept>
+#include <utility>
 
 #include "channel/PathCsv.h"
 #include "cosim/ThreadCount.h"
@@ -29,9 +30,9 @@ ChannelStage::ChannelStage(const CosimConfig& config, std::unique_ptr<channel::P
 }
 
 void ChannelStage::setReceiverRequest(
-    const std::array<radio::BeamPlan, radio::kNumEgoArrays>& plans,
+    std::array<radio::BeamPlan, radio::kNumEgoArrays> plans,
     const std::array<radio::ReceiveWindow, radio::kNumEgoArrays>& windows) {
-  plans_ = plans;
+  plans_ = std::move(plans);
   windows_ = windows;
 }
 

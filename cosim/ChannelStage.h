@@ -33,8 +33,9 @@ class ChannelStage {
   ChannelStage(const CosimConfig& config, std::unique_ptr<channel::PathSource> source,
                const radio::BsArray& bs, const channel::Scene* scene);
 
-  /// The receiver's request for the next step (beams and windows per array).
-  void setReceiverRequest(const std::array<radio::BeamPlan, radio::kNumEgoArrays>& plans,
+  /// The receiver's request for the next step (beams and windows per array). By value: the
+  /// plans (about 1 MB per array) are moved in, not copied.
+  void setReceiverRequest(std::array<radio::BeamPlan, radio::kNumEgoArrays> plans,
                           const std::array<radio::ReceiveWindow, radio::kNumEgoArrays>& windows);
 
   /// Traces (or reads) the step's paths and synthesises its measurements.

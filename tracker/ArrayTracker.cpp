@@ -41,6 +41,9 @@ bool ArrayTrackerOptions::IsValid(std::string* why) const {
   if (degraded_reacquire_interval_steps < 1)
     return fail(why, "degraded_reacquire_interval_steps", degraded_reacquire_interval_steps,
                 ">= 1");
+  if (degraded_reacquire_max_interval_steps < degraded_reacquire_interval_steps)
+    return fail(why, "degraded_reacquire_max_interval_steps", degraded_reacquire_max_interval_steps,
+                ">= degraded_reacquire_interval_steps");
   if (degraded_timeout_steps < 1)
     return fail(why, "degraded_timeout_steps", degraded_timeout_steps, ">= 1");
   if (birth_interval_steps < 0)
@@ -199,7 +202,12 @@ const ArrayChannelEstimate& ArrayTracker::step(const radio::ArrayMeasurements& m
       degraded_steps_ = -1;
       reference_power_ = strongest;
     } else {
-      probe_next_ = degraded_steps_ % options_.degraded_reacquire_interval_steps == 0;
+      probe_next_ = degraded_steps_ >= next_probe_step_;
+      if (probe_next_) {
+        next_probe_step_ += probe_interval_;
+        probe_interval_ =
+            std::min(2 * probe_interval_, options_.degraded_reacquire_max_interval_steps);
+      }
     }
   } else {
     has_track_ = true;
@@ -210,6 +218,10 @@ const ArrayChannelEstimate& ArrayTracker::step(const radio::ArrayMeasurements& m
       ++counters_.losses;
       lost_power_ = std::max(previous_strongest, has_reference_ ? reference_power_ : 0.0);
       degraded_steps_ = 0;
+      probe_interval_ = options_.degraded_reacquire_interval_steps;
+      next_probe_step_ = probe_interval_;
+      probe_interval_ =
+          std::min(2 * probe_interval_, options_.degraded_reacquire_max_interval_steps);
       onset_step_ = step_count_;
       acquire_next_ = true;
     } else {

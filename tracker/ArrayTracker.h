@@ -40,6 +40,10 @@ struct ArrayTrackerOptions {
   /// measured with the initial-access beams, where the tracked paths keep their priors and one
   /// slot is searched) ...
   int degraded_reacquire_interval_steps = 5;
+  /// ... doubling after every probe that did not end the degraded state, up to this many
+  /// steps (>= the interval): an array that stays degraded (e.g. facing away from the BS) costs
+  /// a search every this many steps instead of every few.
+  int degraded_reacquire_max_interval_steps = 5;
   /// ... until a path found after the loss is within los_recover_db of the lost one, or for at
   /// most this many steps, after which the current level becomes the reference, >= 1.
   int degraded_timeout_steps = 300;
@@ -120,6 +124,8 @@ class ArrayTracker {
   double reference_power_ = 0.0;
   double lost_power_ = 0.0;  ///< the dominant path's |alpha|^2 before it was lost
   int degraded_steps_ = -1;
+  int next_probe_step_ = 0;  ///< degraded step of the next probe
+  int probe_interval_ = 0;   ///< current probe interval (backoff)
   int steps_since_birth_search_ = 0;
   int idle_steps_ = 0;
   int retry_interval_ = 0;  ///< current acquisition retry interval (backoff)

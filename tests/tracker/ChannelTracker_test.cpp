@@ -52,6 +52,7 @@ struct TrajectoryRun {
   std::vector<std::array<bool, radio::kNumEgoArrays>> los_tracked;  ///< per step and array
   std::vector<std::array<bool, radio::kNumEgoArrays>> los_visible;
   std::vector<int> selected;
+  std::vector<std::array<bool, radio::kNumEgoArrays>> probing;  ///< next step is a probe
   std::vector<ZMatrix> z_right;
   ArrayTrackerCounters counters;
   ChannelErrorAccumulator errors;  ///< detected paths of the selected array vs its true paths
@@ -61,13 +62,15 @@ struct TrajectoryRun {
 
 /// Drives a ChannelTracker along x = x0 + v t, y = -1.75 m, heading 0, with the LOS removed
 /// on steps [block_begin, block_end).
-TrajectoryRun drive(int num_steps, int block_begin, int block_end, bool parallel, int threads) {
+TrajectoryRun drive(int num_steps, int block_begin, int block_end, bool parallel, int threads,
+                    const ArrayTrackerOptions& array_options = {}) {
   const radio::RadioOptions radio;
   const radio::BsArray bs;
   const radio::EgoArrayLayout layout;
   radio::MeasurementSynthesizer synth(radio, bs, layout);
   synth.setClock(radio::ClockOffset(4.2e-9, 0.05));
   ChannelTrackerOptions options;
+  options.array = array_options;
   options.parallel = parallel;
   options.num_threads = threads;
   ChannelTracker tracker(options, radio, bs, layout);
@@ -91,6 +94,9 @@ TrajectoryRun drive(int num_steps, int block_begin, int block_end, bool parallel
     EXPECT_TRUE(synth.synthesize(paths, tracker.nextBeamPlans(), tracker.nextReceiveWindows(),
                                  {s, t, 0.0}, &meas));
     run.selected.push_back(tracker.step(meas));
+    std::array<bool, radio::kNumEgoArrays> probing{};
+    for (int a = 0; a < radio::kNumEgoArrays; ++a) probing[a] = tracker.tracker(a).probing();
+    run.probing.push_back(probing);
     total_ms += tracker.lastStepTime_ms();
     run.max_step_ms = std::max(run.max_step_ms, tracker.lastStepTime_ms());
     std::array<bool, radio::kNumEgoArrays> tracked{};
@@ -178,6 +184,33 @@ TEST(ChannelTrackerTest, RecoversTheLosPathAfterAOneSecondBlockage) {
       e.angles.aod_el_deg.p80, e.angles.aod_el_deg.p95);
   EXPECT_LT(e.delay_ns.p50, 0.5);
   EXPECT_LT(e.angles.aod_az_deg.p50, 1.0);
+}
+
+TEST(ChannelTrackerTest, ProbeBackoffProbesLessAndStillRecovers) {
+  constexpr int kSteps = 200, kBlockBegin = 50, kBlockEnd = 150;
+  ArrayTrackerOptions backoff;
+  backoff.degraded_reacquire_max_interval_steps = 20;  // 5, 10, 20, 20, ...
+  const TrajectoryRun fixed = drive(kSteps, kBlockBegin, kBlockEnd, true, 2);
+  const TrajectoryRun slow = drive(kSteps, kBlockBegin, kBlockEnd, true, 2, backoff);
+  for (int a : {0, 2}) {
+    int probes_fixed = 0, probes_slow = 0;
+    for (int s = kBlockBegin; s < kBlockEnd; ++s) {
+      probes_fixed += fixed.probing[s][a];
+      probes_slow += slow.probing[s][a];
+    }
+    EXPECT_GE(probes_fixed, 15) << "array " << a;  // every 5 steps over the 1 s blockage
+    EXPECT_LE(probes_slow, 7) << "array " << a;    // 5, 15, 35, 55, 75, 95 steps in
+    int recovered_at = -1;
+    for (int s = kBlockEnd; s < kSteps && recovered_at < 0; ++s)
+      if (slow.los_tracked[s][a]) recovered_at = s;
+    ASSERT_GE(recovered_at, 0) << "array " << a;
+    EXPECT_LE(recovered_at - kBlockEnd, 25) << "array " << a;  // the next probe finds it
+  }
+  ArrayTrackerOptions bad;
+  bad.degraded_reacquire_max_interval_steps = bad.degraded_reacquire_interval_steps - 1;
+  std::string why;
+  EXPECT_FALSE(bad.IsValid(&why));
+  EXPECT_NE(why.find("degraded_reacquire_max_interval_steps"), std::string::npos) << why;
 }
 
 TEST(ChannelTrackerTest, ResultsDoNotDependOnTheThreadCount) {
