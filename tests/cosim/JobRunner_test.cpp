@@ -7,7 +7,9 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -143,6 +145,36 @@ TEST_F(JobRunnerTest, LogDirKeepsStdoutAndStderr) {
   EXPECT_EQ(line, "out");
   ASSERT_TRUE(std::getline(e, line));
   EXPECT_EQ(line, "err");
+}
+
+TEST_F(JobRunnerTest, WorkersShareTheCoresThroughOmpNumThreads) {
+  // N workers on C cores: OMP_NUM_THREADS = C / N (at least 1) unless the environment has it.
+  options_.log_dir = dir_ / "logs";
+  options_.jobs = 2;
+  const std::vector<Job> jobs = {shJob("env", "echo \"$OMP_NUM_THREADS\"")};
+  const char* old = std::getenv("OMP_NUM_THREADS");
+  const std::string saved = old ? old : "";
+  unsetenv("OMP_NUM_THREADS");
+  ASSERT_TRUE(runJobs(jobs, options_)[0].ok);
+  std::string line;
+  {
+    std::ifstream o(dir_ / "logs" / "env.out");
+    ASSERT_TRUE(std::getline(o, line));
+  }
+  const int cores = static_cast<int>(std::thread::hardware_concurrency());
+  EXPECT_EQ(line, std::to_string(std::max(1, cores / 2)));
+  setenv("OMP_NUM_THREADS", "7", 1);  // the user's choice wins
+  ASSERT_TRUE(runJobs(jobs, options_)[0].ok);
+  {
+    std::ifstream o(dir_ / "logs" / "env.out");
+    ASSERT_TRUE(std::getline(o, line));
+  }
+  EXPECT_EQ(line, "7");
+  if (old) {
+    setenv("OMP_NUM_THREADS", saved.c_str(), 1);
+  } else {
+    unsetenv("OMP_NUM_THREADS");
+  }
 }
 
 TEST_F(JobRunnerTest, ProgressLineIsRedrawnAndShowsTheCount) {
