@@ -7,6 +7,8 @@
 #include <cmath>
 #include <cstdio>
 #include <iostream>
+#include <limits>
+#include <map>
 #include <sstream>
 #include <stdexcept>
 #include <system_error>
@@ -17,6 +19,7 @@
 #include "cosim/JobRunner.h"
 #include "cosim/SeedSequence.h"
 #include "cosim/TrajectoryFile.h"
+#include "cosim/ValueList.h"
 #include "driver_model/LanePolyline.h"
 
 namespace canyon::cosim {
@@ -82,16 +85,27 @@ NetLane readNetLane(const std::string& net_file, const std::string& edge, int la
 
 /// The planned trajectory's --set list (the user's first, ours last so that ours win).
 std::vector<std::string> trajectoryOverrides(const std::vector<std::string>& user,
-                                             std::uint64_t seed, double start_x_m) {
+                                             std::uint64_t seed, double start_x_m,
+                                             const std::string& lane,
+                                             const std::string& speed_kmh) {
   std::vector<std::string> o = user;
+  if (!lane.empty()) o.push_back("ego.lane=" + lane);
+  if (!speed_kmh.empty()) o.push_back("ego.speed_kmh=" + speed_kmh);
   o.push_back("run.seed=" + std::to_string(seed));
   o.push_back("ego.start_x_m=" + formatX(start_x_m));
   return o;
 }
 
+/// Uniform in [0, 1) from 53 bits of splitMix64(seed + salt).
+double uniformOf(std::uint64_t seed, std::uint64_t salt) {
+  return static_cast<double>(splitMix64(seed + salt) >> 11) * 0x1.0p-53;
+}
+
 std::string datasetComment(const DatasetRequest& r, const DatasetPlan& plan) {
   std::string c = "\n# cosim dataset --trajectories " + std::to_string(plan.trajectories.size()) +
                   " --test-trajectories " + std::to_string(plan.num_test_trajectories) +
+                  (r.lanes.empty() ? "" : " --lanes " + r.lanes) +
+                  (r.speeds_kmh.empty() ? "" : " --speeds " + r.speeds_kmh) +
                   " (ego.start_x_m uniform in [" + formatX(plan.start_x_min_m) + ", " +
                   formatX(plan.start_x_max_m) +
                   "] m; run.seed = streamSeed(run.seed, kDatasetStream, index))\n";
@@ -125,6 +139,10 @@ bool DatasetRequest::IsValid(std::string* why) const {
     const std::string key = s.substr(0, s.find('='));
     if (key == "ego.start_x_m")
       return fail("--set ego.start_x_m: chosen per trajectory; use --start-x-min/--start-x-max");
+    if (key == "ego.lane" && !lanes.empty())
+      return fail("--set ego.lane together with --lanes: give one of them");
+    if (key == "ego.speed_kmh" && !speeds_kmh.empty())
+      return fail("--set ego.speed_kmh together with --speeds: give one of them");
   }
   return true;
 }
@@ -196,23 +214,47 @@ DatasetPlan planDataset(const DatasetRequest& request) {
   DatasetPlan plan;
   const CosimConfig base =
       loadCosimConfig(request.config_file, request.overrides, &plan.effective_ini);
-  const StartRange range = egoStartRange(base);
-  // Default: where the BS sector covers the whole run; explicit bounds may use the whole lane.
+  const std::vector<std::string> lanes =
+      request.lanes.empty() ? std::vector<std::string>{""}
+                            : parseValues("--lanes", request.lanes, ValueKind::kInt);
+  const std::vector<std::string> speeds =
+      request.speeds_kmh.empty() ? std::vector<std::string>{""}
+                                 : parseValues("--speeds", request.speeds_kmh, ValueKind::kReal);
+  // The start range of every lane and speed: by default where the BS sector covers the whole
+  // run; explicit bounds may use the whole lane.
   const bool explicit_range =
       !std::isnan(request.start_x_min_m) || !std::isnan(request.start_x_max_m);
-  const StartRange fallback = explicit_range ? range : egoCoveredStartRange(base);
-  plan.start_x_min_m = std::isnan(request.start_x_min_m) ? fallback.min_x_m : request.start_x_min_m;
-  plan.start_x_max_m = std::isnan(request.start_x_max_m) ? fallback.max_x_m : request.start_x_max_m;
-  const std::string allowed = ": allowed [" + formatX(range.min_x_m) + ", " +
-                              formatX(range.max_x_m) + "] m (the whole run stays on lane " +
-                              std::to_string(base.ego.lane) + ")";
-  if (plan.start_x_min_m < range.min_x_m || plan.start_x_min_m > range.max_x_m)
-    throw ConfigError("--start-x-min " + formatX(plan.start_x_min_m) + allowed);
-  if (plan.start_x_max_m < range.min_x_m || plan.start_x_max_m > range.max_x_m)
-    throw ConfigError("--start-x-max " + formatX(plan.start_x_max_m) + allowed);
-  if (!(plan.start_x_min_m <= plan.start_x_max_m))
-    throw ConfigError("--start-x-min " + formatX(plan.start_x_min_m) + " > --start-x-max " +
-                      formatX(plan.start_x_max_m));
+  std::map<std::pair<std::string, std::string>, StartRange> ranges;
+  for (const std::string& lane : lanes) {
+    for (const std::string& speed : speeds) {
+      std::vector<std::string> o = request.overrides;
+      if (!lane.empty()) o.push_back("ego.lane=" + lane);
+      if (!speed.empty()) o.push_back("ego.speed_kmh=" + speed);
+      const CosimConfig c = loadCosimConfig(request.config_file, o);
+      const StartRange range = egoStartRange(c);
+      const StartRange fallback = explicit_range ? range : egoCoveredStartRange(c);
+      StartRange chosen;
+      chosen.min_x_m = std::isnan(request.start_x_min_m) ? fallback.min_x_m : request.start_x_min_m;
+      chosen.max_x_m = std::isnan(request.start_x_max_m) ? fallback.max_x_m : request.start_x_max_m;
+      const std::string allowed = ": allowed [" + formatX(range.min_x_m) + ", " +
+                                  formatX(range.max_x_m) + "] m (the whole run stays on lane " +
+                                  std::to_string(c.ego.lane) + ")";
+      if (chosen.min_x_m < range.min_x_m || chosen.min_x_m > range.max_x_m)
+        throw ConfigError("--start-x-min " + formatX(chosen.min_x_m) + allowed);
+      if (chosen.max_x_m < range.min_x_m || chosen.max_x_m > range.max_x_m)
+        throw ConfigError("--start-x-max " + formatX(chosen.max_x_m) + allowed);
+      if (!(chosen.min_x_m <= chosen.max_x_m))
+        throw ConfigError("--start-x-min " + formatX(chosen.min_x_m) + " > --start-x-max " +
+                          formatX(chosen.max_x_m));
+      ranges[{lane, speed}] = chosen;
+    }
+  }
+  plan.start_x_min_m = std::numeric_limits<double>::infinity();
+  plan.start_x_max_m = -std::numeric_limits<double>::infinity();
+  for (const auto& [key, r] : ranges) {
+    plan.start_x_min_m = std::min(plan.start_x_min_m, r.min_x_m);
+    plan.start_x_max_m = std::max(plan.start_x_max_m, r.max_x_m);
+  }
   const int n = request.num_trajectories;
   plan.num_test_trajectories =
       request.num_test_trajectories >= 0 ? request.num_test_trajectories : n / 4;
@@ -220,13 +262,19 @@ DatasetPlan planDataset(const DatasetRequest& request) {
     DatasetTrajectory t;
     t.index = i;
     t.seed = streamSeed(base.run.seed, kDatasetStream, static_cast<std::uint64_t>(i));
+    const auto pick = [&](const std::vector<std::string>& v, std::uint64_t salt) {
+      const auto k = static_cast<std::size_t>(uniformOf(t.seed, salt) * v.size());
+      return v[std::min(k, v.size() - 1)];
+    };
+    t.lane = pick(lanes, 1);
+    t.speed_kmh = pick(speeds, 2);
+    const StartRange& r = ranges.at({t.lane, t.speed_kmh});
     // Uniform in [0, 1) from the trajectory's own seed (53 bits), then 1 mm steps.
-    const double u = static_cast<double>(splitMix64(t.seed) >> 11) * 0x1.0p-53;
-    const double x = plan.start_x_min_m + u * (plan.start_x_max_m - plan.start_x_min_m);
-    t.start_x_m =
-        std::clamp(std::round(x * 1000.0) / 1000.0, plan.start_x_min_m, plan.start_x_max_m);
+    const double u = uniformOf(t.seed, 0);
+    const double x = r.min_x_m + u * (r.max_x_m - r.min_x_m);
+    t.start_x_m = std::clamp(std::round(x * 1000.0) / 1000.0, r.min_x_m, r.max_x_m);
     t.split = i >= n - plan.num_test_trajectories ? "test" : "train";
-    t.overrides = trajectoryOverrides(request.overrides, t.seed, t.start_x_m);
+    t.overrides = trajectoryOverrides(request.overrides, t.seed, t.start_x_m, t.lane, t.speed_kmh);
     plan.trajectories.push_back(std::move(t));
   }
   // Every trajectory's configuration must load before any worker starts.

@@ -25,6 +25,10 @@ struct DatasetRequest {
   /// (egoStartRange).
   double start_x_min_m = std::numeric_limits<double>::quiet_NaN();
   double start_x_max_m = std::numeric_limits<double>::quiet_NaN();
+  /// Ego lanes and desired speeds [km/h] to draw from, comma-separated ("0,1,2,3"); each
+  /// trajectory takes one of each, uniformly from its seed. Empty: the configuration's.
+  std::string lanes;
+  std::string speeds_kmh;
   std::filesystem::path executable;  ///< the `cosim` the workers run; empty = this process
   bool quiet = false;                ///< no progress bar and no per-trajectory lines
 
@@ -36,11 +40,15 @@ struct DatasetTrajectory {
   int index = 0;
   std::uint64_t seed = 0;  ///< its run.seed, streamSeed(base run.seed, kDatasetStream, index)
   double start_x_m = 0.0;  ///< its ego.start_x_m, uniform in the start range (1 mm steps)
+  std::string lane;        ///< its ego.lane when DatasetRequest::lanes is given, else empty
+  std::string speed_kmh;   ///< its ego.speed_kmh when DatasetRequest::speeds_kmh is given
   std::string split;       ///< "train" or "test"
   std::vector<std::string> overrides;  ///< the request's --set, then run.seed and ego.start_x_m
 };
 
 struct DatasetPlan {
+  /// The start range; with several lanes or speeds the union of theirs (each trajectory draws
+  /// from the range of its own lane and speed).
   double start_x_min_m = 0.0, start_x_max_m = 0.0;
   int num_test_trajectories = 0;
   std::string effective_ini;  ///< the base configuration (--config with the request's --set)

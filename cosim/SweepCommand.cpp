@@ -17,6 +17,7 @@
 #include "cosim/CosimConfig.h"
 #include "cosim/JsonValue.h"
 #include "cosim/RunDirectory.h"
+#include "cosim/ValueList.h"
 
 namespace canyon::cosim {
 namespace {
@@ -27,8 +28,6 @@ constexpr int kExitRunStopped = 3;  // `cosim run`: SUMO stopped the ego; the re
 constexpr int kExitInterrupted = 130;
 constexpr const char* kJobListFormat = "cosim-jobs";
 constexpr int kJobListVersion = 1;
-
-enum class ValueKind { kReal, kInt, kUint, kText };
 
 struct AxisSpec {
   const char* flag;
@@ -46,52 +45,6 @@ const AxisSpec kStandardAxes[] = {
     {"--truck-shares", "traffic.truck_share", "t", ValueKind::kReal, &SweepRequest::truck_shares},
     {"--seeds", "run.seed", "s", ValueKind::kUint, &SweepRequest::seeds},
 };
-
-std::string trim(const std::string& s) {
-  const std::size_t a = s.find_first_not_of(" \t");
-  if (a == std::string::npos) return "";
-  const std::size_t b = s.find_last_not_of(" \t");
-  return s.substr(a, b - a + 1);
-}
-
-/// Splits a comma-separated list and canonicalises each value ("60.0" -> "60").
-std::vector<std::string> parseValues(const std::string& flag, const std::string& text,
-                                     ValueKind kind) {
-  std::vector<std::string> out;
-  std::stringstream ss(text);
-  std::string item;
-  std::set<std::string> seen;
-  while (std::getline(ss, item, ',')) {
-    const std::string v = trim(item);
-    const std::string where = flag + " '" + text + "': ";
-    if (v.empty()) throw ConfigError(where + "empty value (expected V1,V2,...)");
-    std::string canonical = v;
-    const char* end = v.data() + v.size();
-    if (kind == ValueKind::kReal) {
-      double d = 0;
-      const auto r = std::from_chars(v.data(), end, d);
-      if (r.ec != std::errc() || r.ptr != end || !std::isfinite(d))
-        throw ConfigError(where + "'" + v + "' is not a number");
-      canonical = formatNumber(d);
-    } else if (kind == ValueKind::kInt) {
-      long long i = 0;
-      const auto r = std::from_chars(v.data(), end, i);
-      if (r.ec != std::errc() || r.ptr != end)
-        throw ConfigError(where + "'" + v + "' is not an integer");
-      canonical = std::to_string(i);
-    } else if (kind == ValueKind::kUint) {
-      unsigned long long u = 0;
-      const auto r = std::from_chars(v.data(), end, u);
-      if (r.ec != std::errc() || r.ptr != end)
-        throw ConfigError(where + "'" + v + "' is not a non-negative integer");
-      canonical = std::to_string(u);
-    }
-    if (!seen.insert(canonical).second) throw ConfigError(where + "'" + v + "' appears twice");
-    out.push_back(canonical);
-  }
-  if (out.empty()) throw ConfigError(flag + ": expected V1,V2,...");
-  return out;
-}
 
 /// Job ids become directory names: keep them to [A-Za-z0-9._-].
 std::string idSafe(std::string s) {

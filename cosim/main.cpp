@@ -137,10 +137,15 @@ int datasetCmd(int argc, char** argv) {
       "start-x-min", po::value<double>(&r.start_x_min_m),
       "lowest ego.start_x_m [m] (default: the lane's start + 5 m)")(
       "start-x-max", po::value<double>(&r.start_x_max_m),
-      "highest ego.start_x_m [m] (default: the run still ends 5 m before the lane's end)");
+      "highest ego.start_x_m [m] (default: the run still ends 5 m before the lane's end)")(
+      "lanes", po::value<std::string>(&r.lanes),
+      "ego lanes L1,L2,... to draw from, one per trajectory (default: ego.lane)")(
+      "speeds", po::value<std::string>(&r.speeds_kmh),
+      "ego desired speeds [km/h] V1,V2,... to draw from (default: ego.speed_kmh)");
   if (!parse(argc, argv, desc, "dataset",
-             "\nEach trajectory is one `cosim run` (own run.seed, random ego.start_x_m) in a "
-             "worker process,\ninto FILE.h5.partial.d/; a rerun reuses finished trajectories. "
+             "\nEach trajectory is one `cosim run` (own run.seed, random ego.start_x_m, and with "
+             "--lanes / --speeds a\nrandom lane and speed) in a worker process, into "
+             "FILE.h5.partial.d/; a rerun reuses finished trajectories. "
              "Layout: docs/dataset.md.\n"))
     return 0;
   r.config_file = a.config;

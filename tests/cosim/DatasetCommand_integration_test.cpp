@@ -7,6 +7,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -147,6 +148,48 @@ TEST(CosimDataset, TwoTrajectoriesIntoOneFileMatchingTheirRuns) {
   }
 }
 
+TEST(CosimDataset, LanesAndSpeedsAreDrawnPerTrajectoryWithTheirOwnStartRanges) {
+  const fs::path dir = tempDir("canyon_dataset_lanes");
+  DatasetRequest request;
+  request.config_file = kIni;
+  request.out_file = dir / "ds.h5";
+  request.num_trajectories = 24;
+  request.lanes = "0,3";
+  request.speeds_kmh = "30,60";
+  const DatasetPlan plan = planDataset(request);
+  ASSERT_EQ(plan.trajectories.size(), 24u);
+  std::map<std::pair<std::string, std::string>, int> seen;
+  for (const DatasetTrajectory& t : plan.trajectories) {
+    SCOPED_TRACE(t.index);
+    ASSERT_TRUE(t.lane == "0" || t.lane == "3") << t.lane;
+    ASSERT_TRUE(t.speed_kmh == "30" || t.speed_kmh == "60") << t.speed_kmh;
+    ++seen[{t.lane, t.speed_kmh}];
+    // The start lies in the BS-covered range of its own lane and speed.
+    const CosimConfig c =
+        loadCosimConfig(kIni, {"ego.lane=" + t.lane, "ego.speed_kmh=" + t.speed_kmh});
+    const StartRange r = egoCoveredStartRange(c);
+    EXPECT_GE(t.start_x_m, r.min_x_m - 1e-9);
+    EXPECT_LE(t.start_x_m, r.max_x_m + 1e-9);
+    // The overrides carry them to the worker's run.
+    const CosimConfig run = loadCosimConfig(kIni, t.overrides);
+    EXPECT_EQ(std::to_string(run.ego.lane), t.lane);
+    EXPECT_DOUBLE_EQ(run.ego.speed_kmh, std::stod(t.speed_kmh));
+  }
+  EXPECT_EQ(seen.size(), 4u) << "24 draws should visit all four lane x speed pairs";
+  // Deterministic, and without lists the starts are those of the single-lane plan.
+  const DatasetPlan again = planDataset(request);
+  for (std::size_t i = 0; i < plan.trajectories.size(); ++i)
+    EXPECT_EQ(plan.trajectories[i].overrides, again.trajectories[i].overrides);
+  DatasetRequest plain = request;
+  plain.lanes.clear();
+  plain.speeds_kmh.clear();
+  const DatasetPlan single = planDataset(plain);
+  for (const DatasetTrajectory& t : single.trajectories) {
+    EXPECT_TRUE(t.lane.empty());
+    EXPECT_EQ(t.overrides.size(), 2u);  // run.seed, ego.start_x_m: as before the lists existed
+  }
+}
+
 TEST(CosimDataset, BadArgumentsExitNonZeroAndLeaveNothing) {
   const fs::path dir = tempDir("canyon_dataset_bad");
   const fs::path out = dir / "ds.h5";
@@ -161,6 +204,10 @@ TEST(CosimDataset, BadArgumentsExitNonZeroAndLeaveNothing) {
       {"--trajectories 2 --set ego.start_x_m=3", "--start-x-min"},
       {"--trajectories 2 --set run.duration_s=20", "does not fit on lane 3"},
       {"--trajectories 2 --start-x-max 300", "--start-x-max 300.000: allowed [-5.500,"},
+      {"--trajectories 2 --lanes 0,9", "ego.lane"},
+      {"--trajectories 2 --lanes 0,0", "--lanes '0,0': '0' appears twice"},
+      {"--trajectories 2 --speeds 30,fast", "--speeds '30,fast': 'fast' is not a number"},
+      {"--trajectories 2 --lanes 1 --set ego.lane=2", "--set ego.lane together with --lanes"},
   };
   for (const Case& c : cases) {
     SCOPED_TRACE(c.args);
