@@ -363,6 +363,9 @@ SingleShotResult SingleShotLocalizer::step(double time_s,
       os << "clock offset " << jump_m << " m from the prediction (gate " << gate_m << " m)";
       out.fix.status = WlsStatus::kInconsistent;
       out.fix.reason = os.str();
+      // As for every other failure: no position or clock unless kOk.
+      out.fix.position_m.setZero();
+      out.fix.c_t_off_m = out.fix.t_off_s = out.fix.clock_error_s = 0.0;
     }
   }
 

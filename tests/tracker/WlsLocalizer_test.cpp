@@ -357,6 +357,7 @@ TEST(SingleShotLocalizer, ClockJumpIsGatedThenReacquired) {
   r = ssl.step(t, paths(206e-9), OrientationInput::estimated(0.0));
   EXPECT_EQ(r.fix.status, WlsStatus::kInconsistent);
   EXPECT_NE(r.fix.reason.find("clock offset"), std::string::npos) << r.fix.reason;
+  EXPECT_EQ(r.fix.position_m, Eigen::Vector2d::Zero());
   EXPECT_TRUE(ssl.clockAcquired());
   // Two more steps without a fix make three: the offset is dropped and re-acquired.
   for (int k = 1; k <= 2; ++k) {
