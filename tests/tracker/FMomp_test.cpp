@@ -104,32 +104,6 @@ BeamPlan randomPlan(int num_pairs, int num_streams, const radio::UraShape& bs,
   return BeamPlan(pairs, bs, ego);
 }
 
-TEST(FMompTest, XiEqualsExplicitUpsilonPsiColumn) {
-  const SmallProblem sp;
-  ASSERT_TRUE(sp.options.IsValid(nullptr));
-  radio::MeasurementSynthesizer synth(sp.radio, sp.bs, sp.layout);
-  FMomp fmomp(sp.options, sp.radio, sp.bs.shape, sp.layout.shape);
-  const FMompGrid& grid = fmomp.grid();
-  std::mt19937_64 rng(7);
-  const BeamPlan plan = randomPlan(sp.radio.num_measurements, sp.radio.num_streams, sp.bs.shape,
-                                   sp.layout.shape, &rng);
-  const radio::Measurements meas = measure(&synth, {}, plan);
-  const Eigen::MatrixXcd upsilon =
-      explicitMeasurementMatrix(meas.arrays[kArray], meas.delayed_pilots, meas.sqrt_tx_power);
-  for (int trial = 0; trial < 20; ++trial) {
-    Support j;
-    for (int k = 0; k < kNumDims; ++k) {
-      std::uniform_int_distribution<int> pick(grid.lo(k), grid.hi(k));
-      j[k] = pick(rng);
-    }
-    Eigen::MatrixXcd xi;
-    ASSERT_TRUE(fmomp.xi(meas.arrays[kArray], meas.sqrt_tx_power, j, &xi));
-    const Eigen::VectorXcd expected = upsilon * explicitDictionaryColumn(fmomp, j);
-    const Eigen::Map<const Eigen::VectorXcd> got(xi.data(), xi.size());
-    EXPECT_LT((got - expected).norm(), 1e-12 * expected.norm()) << "trial " << trial;
-  }
-}
-
 /// The measurements without the beams' Kronecker factors: F-MOMP falls back to the full
 /// N_t x (M N_s) and N_r x (M N_s) matrices.
 radio::ArrayMeasurements withoutFactors(radio::ArrayMeasurements m) {
@@ -140,31 +114,43 @@ radio::ArrayMeasurements withoutFactors(radio::ArrayMeasurements m) {
   return m;
 }
 
-TEST(FMompTest, XiWithoutKroneckerFactorsEqualsExplicitColumn) {
+/// xi_j of `trials` random supports on random-beam measurements of the small problem against
+/// the explicit Upsilon [Psi]_{:, f_j}, with (separable tables) or without the Kronecker factors.
+void expectXiEqualsExplicitColumn(bool with_factors, std::uint64_t seed, int trials) {
   const SmallProblem sp;
+  ASSERT_TRUE(sp.options.IsValid(nullptr));
   radio::MeasurementSynthesizer synth(sp.radio, sp.bs, sp.layout);
   FMomp fmomp(sp.options, sp.radio, sp.bs.shape, sp.layout.shape);
   const FMompGrid& grid = fmomp.grid();
-  std::mt19937_64 rng(8);
+  std::mt19937_64 rng(seed);
   const BeamPlan plan = randomPlan(sp.radio.num_measurements, sp.radio.num_streams, sp.bs.shape,
                                    sp.layout.shape, &rng);
   const radio::Measurements meas = measure(&synth, {}, plan);
   ASSERT_GT(meas.arrays[kArray].precoders_horizontal.size(), 0);
-  const radio::ArrayMeasurements full = withoutFactors(meas.arrays[kArray]);
+  const radio::ArrayMeasurements m =
+      with_factors ? meas.arrays[kArray] : withoutFactors(meas.arrays[kArray]);
   const Eigen::MatrixXcd upsilon =
-      explicitMeasurementMatrix(full, meas.delayed_pilots, meas.sqrt_tx_power);
-  for (int trial = 0; trial < 10; ++trial) {
+      explicitMeasurementMatrix(m, meas.delayed_pilots, meas.sqrt_tx_power);
+  for (int trial = 0; trial < trials; ++trial) {
     Support j;
     for (int k = 0; k < kNumDims; ++k) {
       std::uniform_int_distribution<int> pick(grid.lo(k), grid.hi(k));
       j[k] = pick(rng);
     }
     Eigen::MatrixXcd xi;
-    ASSERT_TRUE(fmomp.xi(full, meas.sqrt_tx_power, j, &xi));
+    ASSERT_TRUE(fmomp.xi(m, meas.sqrt_tx_power, j, &xi));
     const Eigen::VectorXcd expected = upsilon * explicitDictionaryColumn(fmomp, j);
     const Eigen::Map<const Eigen::VectorXcd> got(xi.data(), xi.size());
     EXPECT_LT((got - expected).norm(), 1e-12 * expected.norm()) << "trial " << trial;
   }
+}
+
+TEST(FMompTest, XiEqualsExplicitUpsilonPsiColumn) {
+  expectXiEqualsExplicitColumn(true, 7, 20);
+}
+
+TEST(FMompTest, XiWithoutKroneckerFactorsEqualsExplicitColumn) {
+  expectXiEqualsExplicitColumn(false, 8, 10);
 }
 
 TEST(FMompTest, XiOfAPathReproducesNoiseFreeMeasurements) {
