@@ -106,7 +106,7 @@ RunResult runScenario(const CosimConfig& config, const std::string& effective_in
   const auto t0 = std::chrono::steady_clock::now();
   auto step_start = t0;
   int steps = 0;
-  do {
+  for (bool more = true; more;) {
     recorder.write(sim.current(), sim.others());
     tracking.step(snapshotOf(sim));
     lateral_abs_m.push_back(std::abs(sim.current().lateral_offset_m));
@@ -114,12 +114,11 @@ RunResult runScenario(const CosimConfig& config, const std::string& effective_in
     sumo_ms += sim.lastSumoMs();
     driver_ms += sim.lastDriverMs();
     ++steps;
-    const bool more = sim.advance();
+    more = sim.advance();
     const auto now = std::chrono::steady_clock::now();
     step_ms.push_back(std::chrono::duration<double, std::milli>(now - step_start).count());
     step_start = now;
-    if (!more) break;
-  } while (true);
+  }
   const double total_ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   recorder.close();

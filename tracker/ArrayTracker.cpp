@@ -218,10 +218,9 @@ const ArrayChannelEstimate& ArrayTracker::step(const radio::ArrayMeasurements& m
       ++counters_.losses;
       lost_power_ = std::max(previous_strongest, has_reference_ ? reference_power_ : 0.0);
       degraded_steps_ = 0;
-      probe_interval_ = options_.degraded_reacquire_interval_steps;
-      next_probe_step_ = probe_interval_;
+      next_probe_step_ = options_.degraded_reacquire_interval_steps;
       probe_interval_ =
-          std::min(2 * probe_interval_, options_.degraded_reacquire_max_interval_steps);
+          std::min(2 * next_probe_step_, options_.degraded_reacquire_max_interval_steps);
       onset_step_ = step_count_;
       acquire_next_ = true;
     } else {

@@ -378,7 +378,7 @@ void FMomp::ensureLine(int dim, int p) {
   const int other = dim == az ? el : az;
   const int n_az = ncand_[az];
   const int n_other = ncand_[other];
-  std::array<bool, kMaxWindow * kMaxWindow>& valid = bs_side ? zf_valid_ : zw_valid_;
+  std::array<bool, kMaxWindow* kMaxWindow>& valid = bs_side ? zf_valid_ : zw_valid_;
   const auto entry = [&](int q) { return dim == az ? q * n_az + p : p * n_az + q; };
   bool all_valid = true;
   for (int q = 0; q < n_other; ++q) all_valid &= valid[entry(q)];
@@ -436,23 +436,15 @@ const cd* FMomp::response1d(int dim, int p) {
   // h = F_h^T conj(a(v)), v = F_v^T conj(a(u)) at the BS, W_h^H a(v), W_v^H a(u) at the ego.
   const int n = ncand_[dim];
   MapC all = resp1d_[dim].viewAt(0, mns_, n);
-  const int cols_t = bs_shape_.columns, rows_t = bs_shape_.rows;
-  const int cols_r = ego_shape_.columns, rows_r = ego_shape_.rows;
-  switch (dim) {
-    case kAodAz:
-      blockedProduct<false>(ConstMapC(fh_, cols_t, mns_), steer_[kAodAz].viewAt(0, cols_t, n),
-                            &all);
-      break;
-    case kAodEl:
-      blockedProduct<false>(ConstMapC(fv_, rows_t, mns_), steer_[kAodEl].viewAt(0, rows_t, n),
-                            &all);
-      break;
-    case kAoaAz:
-      blockedProduct<true>(ConstMapC(wh_, cols_r, mns_), steer_[kAoaAz].viewAt(0, cols_r, n), &all);
-      break;
-    default:
-      blockedProduct<true>(ConstMapC(wv_, rows_r, mns_), steer_[kAoaEl].viewAt(0, rows_r, n), &all);
-      break;
+  // Per dimension: its factor matrix and the elements along it (steer_'s atom length).
+  const cd* factor[kNumDims] = {nullptr, fh_, fv_, wh_, wv_};
+  const int elements[kNumDims] = {0, bs_shape_.columns, bs_shape_.rows, ego_shape_.columns,
+                                  ego_shape_.rows};
+  const ConstMapC x(factor[dim], elements[dim], mns_);
+  if (dim <= kAodEl) {
+    blockedProduct<false>(x, steer_[dim].viewAt(0, elements[dim], n), &all);
+  } else {
+    blockedProduct<true>(x, steer_[dim].viewAt(0, elements[dim], n), &all);
   }
   std::fill_n(resp1d_valid_[dim].begin(), n, true);
   return out;
