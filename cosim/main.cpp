@@ -186,10 +186,9 @@ int importCmd(int argc, char** argv) {
   if (a.out.empty()) throw ConfigError("--out DIR is required");
   // The default scenario supplies the radio, the arrays and the tracker.
   if (a.config.empty()) a.config = defaultScenarioIni().string();
-  std::string effective;
-  const CosimConfig config = loadCosimConfig(a.config, a.sets, &effective);
+  const CosimConfig config = loadCosimConfig(a.config, a.sets);
   InterruptScope interrupts;
-  runImport(config, effective, request, {a.out, a.overwrite, false});
+  runImport(config, request, {a.out, a.overwrite, false});
   return 0;
 }
 

@@ -6,6 +6,7 @@
 
 #include "channel/AuthorsRaytraceSource.h"
 #include "cosim/commands/RunCommand.h"
+#include "cosim/config/ConfigSchema.h"
 #include "cosim/jobs/Interrupt.h"
 #include "cosim/jobs/ProgressLine.h"
 #include "cosim/loop/TrackingRun.h"
@@ -15,8 +16,7 @@
 
 namespace canyon::cosim {
 
-void runImport(const CosimConfig& config, const std::string& effective_ini,
-               const ImportRequest& request, const RunOutput& out) {
+void runImport(const CosimConfig& requested, const ImportRequest& request, const RunOutput& out) {
   if (request.format != "authors-raytrace")
     throw ConfigError("--format '" + request.format + "': allowed formats: authors-raytrace");
   if (request.dir.empty()) throw ConfigError("--dir: the export's directory is required");
@@ -26,13 +26,16 @@ void runImport(const CosimConfig& config, const std::string& effective_ini,
   auto source = std::make_unique<channel::AuthorsRaytraceSource>(request.dir, import_options);
   const channel::AuthorsRaytraceSource& recorded = *source;
 
+  // The export's BS position wins over the configuration's (its array faces the road as ours);
+  // config.ini and records.h5 say so, so that a replay of the records sees the same geometry.
+  CosimConfig config = requested;
+  config.bs.position_world_m = recorded.bsPosition();
+  const std::string effective_ini = makeConfigSchema(&config).effectiveIni();
+
   RunDirectory dir(out.dir, out.overwrite);
   writeFileAtomically(dir.file("config.ini"), effective_ini + "\n# cosim import --format " +
                                                   request.format + " --dir " + request.dir + "\n");
-  // The export's BS position wins over the configuration's; its array faces the road as ours.
-  radio::BsArray bs = config.bs;
-  bs.position_world_m = recorded.bsPosition();
-  TrackingRun tracking(config, std::move(source), bs, nullptr, dir.file(""));
+  TrackingRun tracking(config, std::move(source), config.bs, nullptr, dir.file(""));
   Recorder recorder(dir.file(""));
   const auto t0 = std::chrono::steady_clock::now();
   const int n = recorded.numSnapshots();

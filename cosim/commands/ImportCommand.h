@@ -16,9 +16,9 @@ struct ImportRequest {
   double export_tx_power_dbm = 0.0;         ///< transmit power the export's powers refer to
 };
 
-/// Throws ConfigError (bad request, or `out.dir` may not be written), std::runtime_error (file
-/// and line of a bad export, I/O) or Interrupted.
-void runImport(const CosimConfig& config, const std::string& effective_ini,
-               const ImportRequest& request, const RunOutput& out);
+/// Replays the export through `config`'s radio and tracker; the export's BS position replaces
+/// config.bs's (and config.ini says so). Throws ConfigError (bad request, or `out.dir` may not be
+/// written), std::runtime_error (file and line of a bad export, I/O) or Interrupted.
+void runImport(const CosimConfig& config, const ImportRequest& request, const RunOutput& out);
 
 }  // namespace canyon::cosim
