@@ -38,6 +38,7 @@ canyon_module_tests(channel/synthesis canyon_channel)
 # The tracker tests make their measurements with the synthesizer (truth side, canyon_channel).
 canyon_module_tests(tracker canyon_tracker canyon_channel)
 canyon_module_tests(tracker/nets canyon_nets ${TORCH_LIBRARIES})
+canyon_module_tests(tracker/pipeline canyon_pipeline)
 canyon_module_tests(cosim canyon_cosim)
 
 # docs/design.md's dependency rule, checked on the sources: the tracker sees measurements only.
@@ -48,7 +49,7 @@ set_tests_properties(tracker_includes_no_ground_truth PROPERTIES LABELS unit)
 # ... and on the built libraries: the tracker's libraries do not need the truth side's.
 if(BUILD_SHARED_LIBS)
   add_test(NAME tracker_links_no_ground_truth
-           COMMAND ${CMAKE_COMMAND} -DLIBS=$<TARGET_FILE:canyon_tracker>;$<TARGET_FILE:canyon_nets>
+           COMMAND ${CMAKE_COMMAND} -DLIBS=$<TARGET_FILE:canyon_tracker>;$<TARGET_FILE:canyon_nets>;$<TARGET_FILE:canyon_pipeline>
                    -DFORBIDDEN=$<TARGET_FILE_NAME:canyon_channel>
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/check_tracker_links.cmake)
   set_tests_properties(tracker_links_no_ground_truth PROPERTIES LABELS unit)

@@ -15,3 +15,10 @@ canyon_module_library(canyon_nets
   INTERNAL_HEADERS ${CMAKE_CURRENT_SOURCE_DIR}/nets/ChatModules.h
   PUBLIC canyon_tracker
   PRIVATE ${TORCH_LIBRARIES})
+
+# tracker/pipeline: the receiver after F-MOMP (orientation -> WLS -> EKF -> VP-ChAT -> UKF), the
+# one chain the closed loop, the training replay and the tests run.
+canyon_module_library(canyon_pipeline
+  SOURCES_GLOB ${CMAKE_CURRENT_SOURCE_DIR}/pipeline/*.cpp
+  HEADERS_GLOB ${CMAKE_CURRENT_SOURCE_DIR}/pipeline/*.h
+  PUBLIC canyon_nets)

@@ -1,6 +1,5 @@
-// Over 600 lines, to be split (issue 14): the command line, the dataset split, the sample
-// building (which belongs in tracker/nets once the receiver pipeline is one class), the replay,
-// the training rounds and the evaluation.
+// Over 600 lines, to be split once more: `cosim evaluate-nets` goes to its own file. The sample
+// building is in tracker/nets/TrainingSamples, the replay in cosim/loop/RecordReplay.
 #include "cosim/commands/TrainCommand.h"
 
 #include <unistd.h>
@@ -25,13 +24,14 @@
 #include "cosim/config/ConfigSchema.h"
 #include "cosim/config/CosimConfig.h"
 #include "cosim/config/ResourcePaths.h"
-#include "cosim/jobs/Subprocess.h"
-#include "cosim/loop/Stopwatch.h"
+#include "cosim/jobs/PythonScript.h"
+#include "cosim/loop/RecordReplay.h"
 #include "cosim/records/Json.h"
 #include "cosim/records/RunDirectory.h"
 #include "cosim/records/TrajectoryFile.h"
 #include "tracker/Ekf.h"
 #include "tracker/Statistics.h"
+#include "tracker/Stopwatch.h"
 #include "tracker/WlsLocalizer.h"
 
 namespace canyon::cosim {
@@ -106,17 +106,6 @@ ChatInputsOptions inputsFor(const TrajectoryRecord& r) {
   return o;
 }
 
-// Runs `python script args...`; returns the exit status (127: could not start).
-int runPython(const std::vector<std::string>& script_and_args) {
-  std::vector<std::string> args = {pythonInterpreter()};
-  args.insert(args.end(), script_and_args.begin(), script_and_args.end());
-  try {
-    return runProcess(ProcessSpec(args));
-  } catch (const std::runtime_error&) {
-    return 127;
-  }
-}
-
 void prepareOutput(const std::string& out_model, bool overwrite) {
   if (out_model.empty()) throw std::invalid_argument("--out MODEL is required");
   if (fs::exists(out_model) && !overwrite)
@@ -169,7 +158,7 @@ tracker::nets::TrainerOptions trainerOptions(const TrainRequest& r, int max_epoc
   auto t0 =
       std::make_shared<std::chrono::steady_clock::time_point>(std::chrono::steady_clock::now());
   o.on_epoch = [t0, rows, max_epochs, round, &progress](const tracker::nets::EpochStats& s) {
-    const double dt = msSince(*t0) / 1000.0;
+    const double dt = tracker::msSince(*t0) / 1000.0;
     *t0 = std::chrono::steady_clock::now();
     rows->push_back({round, s, dt});
     char line[160];
@@ -231,7 +220,7 @@ void reportClosedLoop(const std::vector<TrajectoryRecord>& records,
       const ReplayStep& p = replays[k][i];
       if (position && p.vpchat_valid) e.push_back((p.vpchat_m - s.true_xy_m).norm());
       if (!position && p.vochat_valid)
-        e.push_back(std::abs(wrapPi(p.heading_rad - s.true_heading_rad)) / kDeg);
+        e.push_back(std::abs(wrapPi(p.vochat_heading_rad - s.true_heading_rad)) / kDeg);
     }
   }
   progress << what << ": " << percentileText(e, position ? "m" : "deg") << "\n";
@@ -265,8 +254,8 @@ void finishTraining(const TrainRequest& r, const std::vector<LossRow>& rows, dou
                 r.out_model.c_str());
   progress << line;
   if (r.plot) {
-    const int rc = runPython({scriptPath("plot_loss.py").string(), r.out_model + ".loss.csv",
-                              r.out_model + ".loss.png"});
+    const int rc =
+        runPythonScript("plot_loss.py", {r.out_model + ".loss.csv", r.out_model + ".loss.png"});
     if (rc != 0)
       std::cerr << "cosim train: warning: plot_loss.py failed (exit " << rc << "); " << r.out_model
                 << ".loss.png not written\n";
@@ -274,169 +263,6 @@ void finishTraining(const TrainRequest& r, const std::vector<LossRow>& rows, dou
 }
 
 }  // namespace
-
-// ---- building blocks --------------------------------------------------------------------
-
-ChatStep chatStepFromRecord(const TrajectoryStep& step) {
-  ChatStep s;
-  s.z = step.z;
-  s.detected = step.z_detected;
-  s.selected_array = step.selected_array;
-  return s;
-}
-
-tracker::LocalizationGeometry geometryOfRecord(const TrajectoryRecord& record) {
-  tracker::LocalizationGeometry g;
-  if (record.config_ini.empty()) return g;
-  // The record's effective config through the schema (only [bs] / [ego_arrays] are used; the
-  // scenario files it names need not exist here).
-  CosimConfig config;
-  ConfigSchema schema = makeConfigSchema(&config);
-  const fs::path tmp =
-      fs::temp_directory_path() / ("canyon_record_config_" + std::to_string(::getpid()) + ".ini");
-  {
-    std::ofstream f(tmp);
-    f << record.config_ini;
-  }
-  try {
-    schema.load(tmp.string(), {});
-  } catch (...) {
-    fs::remove(tmp);
-    throw;
-  }
-  fs::remove(tmp);
-  g.bs = config.bs;
-  g.ego = config.ego_arrays;
-  return g;
-}
-
-OrientationDataset orientationSamples(const std::vector<TrajectoryRecord>& records,
-                                      const ChatInputsOptions& options,
-                                      const std::vector<std::vector<ReplayStep>>* own_history) {
-  OrientationDataset d;
-  d.history_length = options.history_length;
-  d.num_paths = options.num_paths;
-  for (std::size_t k = 0; k < records.size(); ++k) {
-    const TrajectoryRecord& r = records[k];
-    ChatInputs in(options);
-    for (std::size_t i = 0; i < r.steps.size(); ++i) {
-      const TrajectoryStep& s = r.steps[i];
-      ChatStep step = chatStepFromRecord(s);
-      // History entry: the truth (perturbed by the Trainer), or the heading the replay
-      // recorded (VO-ChAT's own output, or the prior before it), as in the loop.
-      step.heading_rad = own_history ? (*own_history)[k][i].heading_rad : s.true_heading_rad;
-      in.push(std::move(step));
-      const std::optional<ChannelWindow> w = in.orientationWindow();
-      const std::optional<Eigen::VectorXd> h = in.headingHistory();
-      if (!w || !h) continue;
-      tracker::nets::appendWindow(*w, &d.channels, &d.path_valid);
-      for (Eigen::Index j = 0; j < h->size(); ++j)
-        d.heading_history_rad.push_back(static_cast<float>((*h)[j]));
-      d.heading_rad.push_back(static_cast<float>(s.true_heading_rad));
-      d.group.push_back(r.index);
-    }
-  }
-  return d;
-}
-
-std::vector<ReplayStep> replayTrajectory(const TrajectoryRecord& record, ChatTracker& chat,
-                                         double prior_heading_rad) {
-  chat.reset();
-  const tracker::LocalizationGeometry geometry = geometryOfRecord(record);
-  tracker::SingleShotLocalizer wls(geometry);
-  tracker::PoseEkf ekf;
-  std::optional<double> last_time_s;
-  std::vector<ReplayStep> out;
-  out.reserve(record.steps.size());
-  for (const TrajectoryStep& s : record.steps) {
-    ReplayStep r;
-    ChatStep channels = chatStepFromRecord(s);
-    const std::vector<tracker::LocalizationPath> paths =
-        tracker::nets::localizationPathsFromStep(channels);
-    auto t0 = std::chrono::steady_clock::now();
-    chat.beginStep(std::move(channels));
-    const std::optional<double> heading =
-        chat.predictHeading(chat.lastHeading().value_or(prior_heading_rad));
-    r.nets_ms = msSince(t0);
-    r.vochat_valid = heading.has_value();
-    r.heading_rad = chat.currentHeading();
-    const tracker::SingleShotResult fix =
-        wls.step(s.time_s, paths, tracker::OrientationInput::estimated(r.heading_rad));
-    r.wls_ok = fix.fix.ok();
-    r.wls_m = fix.fix.position_m;
-    r.wls_position_dop = fix.fix.position_dop;
-    r.clock_error_s = fix.fix.clock_error_s;
-    t0 = std::chrono::steady_clock::now();
-    const std::optional<Eigen::Vector2d> corrected = chat.correctPosition(
-        r.wls_ok ? std::optional<Eigen::Vector2d>(r.wls_m) : std::nullopt, r.clock_error_s);
-    r.nets_ms += msSince(t0);
-    r.vpchat_valid = corrected.has_value();
-    if (corrected) r.vpchat_m = *corrected;
-    r.position_entry = chat.inputs().latest().position_m;
-    // The loop's EKF (ReceiverLoop): predict over dt, update with the fix; road-direction prior.
-    if (last_time_s && ekf.initialized()) ekf.predict(s.time_s - *last_time_s);
-    if (r.wls_ok) {
-      if (!ekf.initialized()) {
-        ekf.initialize(r.wls_m, tracker::EkfPrior{});
-      } else {
-        ekf.update(r.wls_m);
-      }
-    }
-    last_time_s = s.time_s;
-    r.ekf_valid = ekf.initialized();
-    if (r.ekf_valid) {
-      r.ekf_m = ekf.position();
-      r.ekf_heading_rad = ekf.heading();
-    }
-    out.push_back(r);
-  }
-  return out;
-}
-
-PositionDataset positionSamples(const std::vector<TrajectoryRecord>& records, ChatTracker& chat,
-                                double prior_heading_rad, bool own_history) {
-  if (own_history && !chat.hasPositionNet())
-    throw std::invalid_argument("positionSamples: own histories need a VP-ChAT in the tracker");
-  PositionDataset d;
-  d.history_length = chat.historyLength();
-  d.num_paths = chat.numPaths();
-  for (const TrajectoryRecord& r : records) {
-    const std::vector<ReplayStep> replay = replayTrajectory(r, chat, prior_heading_rad);
-    ChatInputs in(chat.inputs().options());
-    for (std::size_t i = 0; i < r.steps.size(); ++i) {
-      const TrajectoryStep& s = r.steps[i];
-      ChatStep step = chatStepFromRecord(s);
-      step.heading_rad = replay[i].heading_rad;  // as compensated in the loop (VO-ChAT)
-      if (replay[i].wls_ok) {
-        step.fix_m = replay[i].wls_m;
-        step.clock_error_s = replay[i].clock_error_s;
-      }
-      // History entry: the truth (perturbed by the Trainer), or what the replay recorded
-      // (VP-ChAT's own output, the fix before it, an extrapolation without a fix).
-      step.position_m =
-          own_history ? replay[i].position_entry : std::optional<Eigen::Vector2d>(s.true_xy_m);
-      in.push(std::move(step));
-      if (!replay[i].wls_ok) continue;
-      // A fix farther from the truth than the fix gate is no sample: with true entries the gate
-      // in positionSequence() leaves such fixes out already; with own-history entries a lost
-      // track can agree with a wrong fix, and its tens-of-metres target would dominate the MSE.
-      if ((s.true_xy_m - replay[i].wls_m).norm() > in.options().vp_fix_gate_m) continue;
-      const std::optional<ChannelWindow> w = in.positionWindow();
-      const std::optional<Eigen::MatrixXd> seq = in.positionSequence();
-      if (!w || !seq) continue;
-      tracker::nets::appendWindow(*w, &d.channels, &d.path_valid);
-      for (Eigen::Index t = 0; t < seq->rows(); ++t) {
-        d.positions_m.push_back(static_cast<float>((*seq)(t, 0)));
-        d.positions_m.push_back(static_cast<float>((*seq)(t, 1)));
-      }
-      const Eigen::Vector2d correction = s.true_xy_m - replay[i].wls_m;
-      d.correction_m.push_back(static_cast<float>(correction.x()));
-      d.correction_m.push_back(static_cast<float>(correction.y()));
-      d.group.push_back(r.index);
-    }
-  }
-  return d;
-}
 
 // ---- train ------------------------------------------------------------------------------
 
@@ -498,7 +324,8 @@ void runTrain(const TrainRequest& r, std::ostream& progress) {
   (void)trainerOptions(r, epochs, 1, &rows, progress);
   const auto t0 = std::chrono::steady_clock::now();
   if (!vp) {
-    const OrientationDataset data = orientationSamples(train, inputs);
+    const OrientationDataset data = tracker::nets::orientationSamples(
+        labelledTrajectories(train), inputs, tracker::nets::HistorySource::kTruth);
     progress << "VO-ChAT: " << train.size() << " train trajectories, " << data.size()
              << " samples (Gamma " << inputs.history_length << ", N_est " << inputs.num_paths
              << "), validation " << r.validation_fraction << " of the trajectories\n";
@@ -513,7 +340,8 @@ void runTrain(const TrainRequest& r, std::ostream& progress) {
           return ChatTracker(std::move(n), std::nullopt, geometryOf(inputs));
         },
         [&](ChatTracker&, const std::vector<std::vector<ReplayStep>>& replays) {
-          return orientationSamples(train, inputs, &replays);
+          return tracker::nets::orientationSamples(labelledTrajectories(train, &replays), inputs,
+                                                   tracker::nets::HistorySource::kOwn);
         },
         &rows, progress);
   } else {
@@ -523,7 +351,10 @@ void runTrain(const TrainRequest& r, std::ostream& progress) {
                                "' takes N_est = " + std::to_string(c.num_paths) +
                                ", the dataset has " + std::to_string(inputs.num_paths));
     ChatTracker vo_only(std::move(vo), std::nullopt, geometryOf(inputs));
-    const PositionDataset data = positionSamples(train, vo_only, prior);
+    const std::vector<std::vector<ReplayStep>> vo_replays = replayAll(train, vo_only, prior);
+    const PositionDataset data = tracker::nets::positionSamples(
+        labelledTrajectories(train, &vo_replays), vo_only.inputs().options(),
+        tracker::nets::HistorySource::kTruth);
     progress << "VP-ChAT: " << train.size() << " train trajectories, " << data.size()
              << " samples (fixes by WLS with VO-ChAT's own-history headings from " << r.vo_model
              << ")\n";
@@ -537,12 +368,14 @@ void runTrain(const TrainRequest& r, std::ostream& progress) {
         [&](PositionNet n) {
           return ChatTracker(OrientationNet::load(r.vo_model), std::move(n), geometryOf(inputs));
         },
-        [&](ChatTracker& chat, const std::vector<std::vector<ReplayStep>>&) {
-          return positionSamples(train, chat, prior, /*own_history=*/true);
+        [&](ChatTracker& chat, const std::vector<std::vector<ReplayStep>>& replays) {
+          return tracker::nets::positionSamples(labelledTrajectories(train, &replays),
+                                                chat.inputs().options(),
+                                                tracker::nets::HistorySource::kOwn);
         },
         &rows, progress);
   }
-  finishTraining(r, rows, msSince(t0) / 1000.0, progress);
+  finishTraining(r, rows, tracker::msSince(t0) / 1000.0, progress);
 }
 
 // ---- evaluate ---------------------------------------------------------------------------
@@ -604,7 +437,7 @@ void runEvaluateNets(const EvaluateRequest& r, std::ostream& progress) {
       const tracker::WlsFix fn =
           with_none.step(s.time_s, paths, tracker::OrientationInput::none(prior)).fix;
       const double e_or = p.vochat_valid
-                              ? std::abs(wrapPi(p.heading_rad - s.true_heading_rad)) / kDeg
+                              ? std::abs(wrapPi(p.vochat_heading_rad - s.true_heading_rad)) / kDeg
                               : std::numeric_limits<double>::quiet_NaN();
       // Baselines on the same steps as VO-ChAT: the road direction, the EKF's heading.
       const double e_prior = p.vochat_valid ? std::abs(wrapPi(prior - s.true_heading_rad)) / kDeg
@@ -638,11 +471,12 @@ void runEvaluateNets(const EvaluateRequest& r, std::ostream& progress) {
       ++steps;
       csv << rec.index << ',' << s.step << ',' << s.time_s << ',' << s.true_xy_m.x() << ','
           << s.true_xy_m.y() << ',' << s.true_heading_rad / kDeg << ',' << s.selected_array << ','
-          << (p.vochat_valid ? 1 : 0) << ',' << cell(p.vochat_valid ? p.heading_rad / kDeg : NAN)
-          << ',' << cell(e_or) << ',' << cell(e_prior) << ',' << cell(e_ekf_heading) << ','
-          << cell(e_wls) << ',' << cell(e_true) << ',' << cell(e_none) << ',' << cell(e_ekf) << ','
-          << cell(e_vp) << ',' << cell(e_vp_ekf) << ',' << cell(e_ukf) << ',' << cell(p.nets_ms)
-          << ',' << cell(p.wls_ok ? p.wls_position_dop : NAN) << '\n';
+          << (p.vochat_valid ? 1 : 0) << ','
+          << cell(p.vochat_valid ? p.vochat_heading_rad / kDeg : NAN) << ',' << cell(e_or) << ','
+          << cell(e_prior) << ',' << cell(e_ekf_heading) << ',' << cell(e_wls) << ','
+          << cell(e_true) << ',' << cell(e_none) << ',' << cell(e_ekf) << ',' << cell(e_vp) << ','
+          << cell(e_vp_ekf) << ',' << cell(e_ukf) << ',' << cell(p.nets_ms) << ','
+          << cell(p.wls_ok ? p.wls_position_dop : NAN) << '\n';
     }
     progress << "trajectory " << rec.index << ": " << rec.steps.size() << " steps\n";
   }

@@ -9,6 +9,7 @@
 
 #include <Eigen/Core>
 
+#include "cosim/loop/RecordReplay.h"
 #include "cosim/records/TrajectoryRecord.h"
 #include "tracker/LocalizationTypes.h"
 #include "tracker/nets/ChatInputs.h"
@@ -77,61 +78,5 @@ void runEvaluateNets(const EvaluateRequest& request, std::ostream& progress);
 /// Command-line entries for main.cpp (parse, --help, run); return the exit code.
 int trainMain(int argc, char** argv);
 int evaluateNetsMain(int argc, char** argv);
-
-// ---- building blocks, exposed for tests ---------------------------------------------------
-
-/// The receiver's channels of a recorded step (Z per array, detected flags, selected array);
-/// the history fields stay unset.
-tracker::nets::ChatStep chatStepFromRecord(const TrajectoryStep& step);
-
-/// BS array and ego layout of a record (its effective config; defaults when it has none).
-tracker::LocalizationGeometry geometryOfRecord(const TrajectoryRecord& record);
-
-/// VO-ChAT samples of `records`: one per step with a full window, inputs from ChatInputs with
-/// the true headings as history entries (the Trainer perturbs them), target the true heading.
-/// group = record index.
-/// With `own_history` (one replay per record, replayTrajectory()) the history entries are the
-/// replay's recorded headings instead (the net's own outputs, as in the loop).
-struct ReplayStep;
-tracker::nets::OrientationDataset orientationSamples(
-    const std::vector<TrajectoryRecord>& records, const tracker::nets::ChatInputsOptions& options,
-    const std::vector<std::vector<ReplayStep>>* own_history = nullptr);
-
-/// One step of a replay of the receiver after F-MOMP on recorded Z.
-struct ReplayStep {
-  bool vochat_valid = false;
-  double heading_rad = 0.0;  ///< compensation heading: VO-ChAT's, else the prior
-  bool wls_ok = false;
-  Eigen::Vector2d wls_m = Eigen::Vector2d::Zero();
-  double wls_position_dop = std::numeric_limits<double>::quiet_NaN();  ///< WlsFix::position_dop
-  double clock_error_s = 0.0;
-  bool vpchat_valid = false;
-  Eigen::Vector2d vpchat_m = Eigen::Vector2d::Zero();
-  bool ekf_valid = false;
-  Eigen::Vector2d ekf_m = Eigen::Vector2d::Zero();
-  double ekf_heading_rad = 0.0;  ///< the EKF's heading state (a baseline for VO-ChAT)
-  /// The step's entry of later position sequences ChatTracker recorded (VP-ChAT's output, the
-  /// fix, or the extrapolation without a fix).
-  std::optional<Eigen::Vector2d> position_entry;
-  double nets_ms = 0.0;  ///< VO-ChAT + VP-ChAT inference time of the step
-};
-
-/// Replays one trajectory through `chat` (reset first) as the loop runs it: per step
-/// beginStep -> predictHeading(prior: `prior_heading_rad` before VO-ChAT's first output, then the
-/// previous heading) -> WLS (SingleShotLocalizer, default options, the loop's) with that
-/// heading -> correctPosition(fix) -> EKF over the fixes. No truth is read.
-std::vector<ReplayStep> replayTrajectory(const TrajectoryRecord& record,
-                                         tracker::nets::ChatTracker& chat,
-                                         double prior_heading_rad);
-
-/// VP-ChAT samples: per trajectory a replay with `chat` (the trained VO-ChAT, no VP-ChAT), then
-/// ChatInputs with the replay's headings, fixes and clock estimates and the true positions as
-/// history entries; target true position - fix; no sample without a fix or with a fix outside
-/// the fix gate (ChatInputsOptions::vp_fix_gate_m, against the extrapolated entries and the
-/// truth). group = record index. With `own_history`
-/// (`chat` then holds a VP-ChAT too) the history entries are the replay's own VP-ChAT outputs.
-tracker::nets::PositionDataset positionSamples(const std::vector<TrajectoryRecord>& records,
-                                               tracker::nets::ChatTracker& chat,
-                                               double prior_heading_rad, bool own_history = false);
 
 }  // namespace canyon::cosim

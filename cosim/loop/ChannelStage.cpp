@@ -6,7 +6,7 @@
 #include <utility>
 
 #include "channel/PathCsv.h"
-#include "cosim/loop/Stopwatch.h"
+#include "tracker/Stopwatch.h"
 #include "cosim/loop/ThreadCount.h"
 
 namespace canyon::cosim {
@@ -34,7 +34,7 @@ void ChannelStage::setReceiverRequest(
 const ChannelStepStats& ChannelStage::step(const channel::TrafficSnapshot& snapshot) {
   auto t0 = std::chrono::steady_clock::now();
   source_->paths(snapshot, &paths_);
-  stats_.raytrace_ms = msSince(t0);
+  stats_.raytrace_ms = tracker::msSince(t0);
   for (int a = 0; a < radio::kNumEgoArrays; ++a) {
     stats_.num_paths[a] = static_cast<int>(paths_[a].size());
     stats_.los[a] = false;
@@ -48,7 +48,7 @@ const ChannelStepStats& ChannelStage::step(const channel::TrafficSnapshot& snaps
   if (!synthesizer_.synthesize(paths_, plans_, windows_, s, &measurements_, &diagnostics_,
                                threads_))
     throw std::logic_error("measurement synthesis rejected the receiver's beam plans");
-  stats_.radio_ms = msSince(t0);
+  stats_.radio_ms = tracker::msSince(t0);
   return stats_;
 }
 

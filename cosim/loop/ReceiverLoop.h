@@ -2,60 +2,48 @@
 
 #include <array>
 #include <optional>
-#include <string>
-
-#include <Eigen/Core>
 
 #include "channel/radio/BeamPlan.h"
 #include "channel/radio/Measurements.h"
 #include "channel/radio/ReceiveWindow.h"
 #include "cosim/config/CosimConfig.h"
 #include "tracker/ChannelTracker.h"
-#include "tracker/Ekf.h"
-#include "tracker/OrientationCompensation.h"
-#include "tracker/Ukf.h"
-#include "tracker/WlsLocalizer.h"
-#include "tracker/nets/ChatTracker.h"
+#include "tracker/pipeline/ReceiverPipeline.h"
 
-// The receiver's half of a step, fed with measurements only: F-MOMP on the four arrays, then
-// single-shot WLS localisation and the EKF. It returns the beams and windows it wants for the
-// next step. With tracker.orientation = estimated the AoAs are compensated with VO-ChAT's
+// The receiver's half of a step, fed with measurements only: F-MOMP on the four arrays
+// (tracker::ChannelTracker), then the receiver pipeline after it (tracker::ReceiverPipeline:
+// orientation -> WLS -> EKF -> VP-ChAT -> UKF). It returns the beams and windows it wants for
+// the next step. With tracker.orientation = estimated the AoAs are compensated with VO-ChAT's
 // heading (the orientation argument then carries no value); the evaluation modes pass no
 // compensation or, clearly labelled, the true heading. VO-ChAT and VP-ChAT run whenever their
 // models are configured, so their errors are measured in every mode.
 namespace canyon::cosim {
 
-struct ReceiverStepResult {
-  int selected_array = -1;
-  int detected_paths = 0;
-  bool wls_ok = false;
-  std::string wls_reason;
-  Eigen::Vector2d wls_m = Eigen::Vector2d::Zero();
-  double clock_error_s = 0.0;  ///< estimated receiver clock error (WLS)
-  bool ekf_valid = false;
-  Eigen::Vector2d ekf_m = Eigen::Vector2d::Zero();
-  bool ukf_valid = false;  ///< UKF baseline (odometry + LOS / single-bounce paths)
-  Eigen::Vector2d ukf_m = Eigen::Vector2d::Zero();
-  bool vochat_valid = false;  ///< VO-ChAT ran (Gamma steps of history, model loaded)
-  double vochat_heading_rad = 0.0;
-  bool vpchat_valid = false;  ///< VP-ChAT ran
-  Eigen::Vector2d vpchat_m = Eigen::Vector2d::Zero();
-  /// Heading the AoA were compensated with (NaN when orientation = none).
-  double compensation_heading_rad = 0.0;
-  double fmomp_ms = 0.0;
-  double localization_ms = 0.0;  ///< WLS, EKF, UKF
-  double nets_ms = 0.0;          ///< VO-ChAT + VP-ChAT inference
-};
+/// The direction of the scenarios' road, rad from +x: a map fact the receiver may know (the
+/// urban canyon's road and the authors' street both run along +x).
+inline constexpr double kRoadDirectionRad = 0.0;
+
+/// The receiver pipeline's options for `config` (the odometry's data-sheet noise for the UKF).
+tracker::ReceiverPipelineOptions receiverPipelineOptions(const CosimConfig& config);
+
+/// The configured nets (tracker.vochat_model, tracker.vpchat_model), or none when neither is
+/// set. Throws ConfigError naming the keys on a missing, damaged or mismatched model file.
+std::optional<tracker::nets::ChatTracker> loadChatTracker(const CosimConfig& config,
+                                                          const radio::BsArray& bs);
 
 class ReceiverLoop {
  public:
   ReceiverLoop(const CosimConfig& config, const radio::BsArray& bs);
+  ReceiverLoop(const ReceiverLoop&) = delete;  // the pipeline points into chat_
+  ReceiverLoop& operator=(const ReceiverLoop&) = delete;
 
   /// One step on `measurements`; `orientation` as chosen by tracker.orientation; `odometry`
   /// the onboard sensors (UKF baseline only).
-  const ReceiverStepResult& step(const radio::Measurements& measurements, double time_s,
-                                 const tracker::OrientationInput& orientation,
-                                 const tracker::Odometry& odometry = {});
+  const tracker::ReceiverOutput& step(const radio::Measurements& measurements, double time_s,
+                                      const tracker::OrientationInput& orientation,
+                                      const tracker::Odometry& odometry = {});
+  /// F-MOMP's time of the last step, ms.
+  double fmompMs() const { return fmomp_ms_; }
 
   std::array<radio::BeamPlan, radio::kNumEgoArrays> nextBeamPlans() const {
     return channel_.nextBeamPlans();
@@ -67,13 +55,9 @@ class ReceiverLoop {
 
  private:
   tracker::ChannelTracker channel_;
-  tracker::SingleShotLocalizer wls_;
-  tracker::PoseEkf ekf_;
-  std::optional<tracker::BaderUkf> ukf_;            ///< absent when tracker.ukf is off
   std::optional<tracker::nets::ChatTracker> chat_;  ///< absent without any model
-  double dt_s_;
-  std::optional<double> last_time_s_;
-  ReceiverStepResult result_;
+  tracker::ReceiverPipeline pipeline_;              ///< runs chat_
+  double fmomp_ms_ = 0.0;
 };
 
 }  // namespace canyon::cosim

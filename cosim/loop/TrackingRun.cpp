@@ -8,6 +8,8 @@
 
 #include "channel/radio/Constants.h"
 #include "channel/radio/Ura.h"
+#include "cosim/loop/RecordReplay.h"
+#include "cosim/records/TrackingCsv.h"
 #include "cosim/records/TrajectoryFile.h"
 #include "tracker/Statistics.h"
 
@@ -27,11 +29,7 @@ TrackingRun::TrackingRun(const CosimConfig& config, std::unique_ptr<channel::Pat
     receiver_ = std::make_unique<ReceiverLoop>(config, bs);
     channel_.setReceiverRequest(receiver_->nextBeamPlans(), receiver_->nextReceiveWindows());
     tracking_.emplace(record_dir / "tracking.csv");
-    tracking_->write(
-        "step,selected_array,detected_paths,wls_ok,wls_x_m,wls_y_m,wls_error_m,clock_error_est_s,"
-        "clock_error_true_s,ekf_x_m,ekf_y_m,ekf_error_m,ukf_x_m,ukf_y_m,ukf_error_m,vochat_heading_"
-        "deg,vpchat_x_m,vpchat_y_m,vpchat_error_m,"
-        "wls_reason\n");
+    tracking_->write(trackingCsvHeader());
   }
   CosimConfig copy = config;
   record_.config_ini = makeConfigSchema(&copy).effectiveIni();
@@ -40,15 +38,6 @@ TrackingRun::TrackingRun(const CosimConfig& config, std::unique_ptr<channel::Pat
   record_.lane = config.ego.lane;
   record_.dt_s = config.run.dt_s;
   record_.num_paths = 0;  // N_est, from the first step's estimates
-}
-
-tracker::OrientationInput TrackingRun::orientationFor(const channel::TrafficSnapshot& s) const {
-  const std::string& mode = config_.tracker.orientation;
-  if (mode == "true_for_evaluation")
-    return tracker::OrientationInput::trueOrientationForEvaluation(s.ego.heading_rad);
-  if (mode == "none") return tracker::OrientationInput::none();
-  // "estimated": no value from here; the receiver compensates with VO-ChAT's heading.
-  return tracker::OrientationInput{};
 }
 
 TrajectoryStep TrackingRun::truthStep(const channel::TrafficSnapshot& snapshot) const {
@@ -71,7 +60,7 @@ TrajectoryStep TrackingRun::truthStep(const channel::TrafficSnapshot& snapshot) 
   return t;
 }
 
-void TrackingRun::addEstimates(const ReceiverStepResult& r, const tracker::Odometry& odometry,
+void TrackingRun::addEstimates(const tracker::ReceiverOutput& r, const tracker::Odometry& odometry,
                                TrajectoryStep* out) {
   constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
   const tracker::ChannelTracker& tracker = receiver_->channelTracker();
@@ -118,11 +107,12 @@ void TrackingRun::step(const channel::TrafficSnapshot& snapshot) {
   if (!receiver_) return;
 
   const tracker::Odometry odometry = odometry_.step(snapshot);
-  const ReceiverStepResult& r =
-      receiver_->step(channel_.measurements(), snapshot.time_s, orientationFor(snapshot), odometry);
+  const tracker::ReceiverOutput& r = receiver_->step(
+      channel_.measurements(), snapshot.time_s,
+      orientationInputFor(config_.tracker.orientation, snapshot.ego.heading_rad), odometry);
   channel_.setReceiverRequest(receiver_->nextBeamPlans(), receiver_->nextReceiveWindows());
   addEstimates(r, odometry, &record_.steps.back());
-  fmomp_ms_ += r.fmomp_ms;
+  fmomp_ms_ += receiver_->fmompMs();
   localization_ms_ += r.localization_ms;
   nets_ms_ += r.nets_ms;
 
@@ -131,39 +121,18 @@ void TrackingRun::step(const channel::TrafficSnapshot& snapshot) {
     channel_errors_.add(receiver_->channelTracker().estimate(a), a, channel_.truePaths()[a],
                         snapshot.ego.heading_rad, clock_error_s);
   const Eigen::Vector2d truth = snapshot.ego.center_world_m;
-  double wls_err = -1.0, ekf_err = -1.0;
-  if (r.wls_ok) {
-    wls_err = (r.wls_m - truth).norm();
-    wls_error_m_.push_back(wls_err);
-  } else {
+  const EstimateErrors e = estimateErrors(r, truth);
+  if (r.wls_ok)
+    wls_error_m_.push_back(e.wls_m);
+  else
     ++no_fix_steps_;
-  }
-  if (r.ekf_valid) {
-    ekf_err = (r.ekf_m - truth).norm();
-    ekf_error_m_.push_back(ekf_err);
-  }
-  double ukf_err = -1.0;
-  if (r.ukf_valid) {
-    ukf_err = (r.ukf_m - truth).norm();
-    ukf_error_m_.push_back(ukf_err);
-  }
-  double vpchat_err = -1.0;
-  if (r.vpchat_valid) {
-    vpchat_err = (r.vpchat_m - truth).norm();
-    vpchat_error_m_.push_back(vpchat_err);
-  }
+  if (r.ekf_valid) ekf_error_m_.push_back(e.ekf_m);
+  if (r.ukf_valid) ukf_error_m_.push_back(e.ukf_m);
+  if (r.vpchat_valid) vpchat_error_m_.push_back(e.vpchat_m);
   if (r.vochat_valid)
     vochat_error_deg_.push_back(
         std::abs(radio::wrapToPi(r.vochat_heading_rad - snapshot.ego.heading_rad)) * 180.0 / kPi);
-  std::string reason = r.wls_reason;
-  std::replace(reason.begin(), reason.end(), ',', ';');
-  tracking_->print(
-      "%d,%d,%d,%d,%.4f,%.4f,%.4f,%.12e,%.12e,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,"
-      "%.4f,%s\n",
-      snapshot.step, r.selected_array, r.detected_paths, r.wls_ok ? 1 : 0, r.wls_m.x(), r.wls_m.y(),
-      wls_err, r.clock_error_s, clock_error_s, r.ekf_m.x(), r.ekf_m.y(), ekf_err, r.ukf_m.x(),
-      r.ukf_m.y(), ukf_err, r.vochat_valid ? r.vochat_heading_rad * 180.0 / kPi : std::nan(""),
-      r.vpchat_m.x(), r.vpchat_m.y(), vpchat_err, reason.c_str());
+  tracking_->write(trackingCsvRow(snapshot.step, r, truth, clock_error_s));
   tracking_->flush();
 }
 

@@ -40,11 +40,10 @@ class TrackingRun {
   const TrajectoryRecord& record() const { return record_; }
 
  private:
-  tracker::OrientationInput orientationFor(const channel::TrafficSnapshot& snapshot) const;
   /// The truth half of a record step (pose, clock error, LOS flags, true paths).
   TrajectoryStep truthStep(const channel::TrafficSnapshot& snapshot) const;
   /// Adds the receiver's estimates of this step to `out`.
-  void addEstimates(const ReceiverStepResult& r, const tracker::Odometry& odometry,
+  void addEstimates(const tracker::ReceiverOutput& r, const tracker::Odometry& odometry,
                     TrajectoryStep* out);
 
   CosimConfig config_;

@@ -6,7 +6,7 @@
 #include <stdexcept>
 
 #include "cosim/config/SeedSequence.h"
-#include "cosim/loop/Stopwatch.h"
+#include "tracker/Stopwatch.h"
 #include "cosim/sumo/SumoFrame.h"
 
 namespace canyon::cosim {
@@ -295,7 +295,7 @@ bool CoSimulation::advance() {
   }
   auto t0 = std::chrono::steady_clock::now();
   const driver::VehiclePose2 next = driver_->step(ego_speed_mps_, config_.run.dt_s);
-  last_driver_ms_ = msSince(t0);
+  last_driver_ms_ = tracker::msSince(t0);
   // moveToXY (keepRoute = 2) would carry the ego off the end of the network without SUMO
   // noticing: the run ends when its front bumper passes the end of its lane.
   if (SumoFrame::frontBumperLanePosition(ego_lane_->project(next.position_m).s_m,
@@ -335,7 +335,7 @@ bool CoSimulation::advance() {
     end_ = RunEnd::kEgoRemoved;
     end_message_ = "SUMO removed the ego at t = " + std::to_string(backend_->time_s()) + " s";
   }
-  last_sumo_ms_ = msSince(t0);
+  last_sumo_ms_ = tracker::msSince(t0);
   if (end_ != RunEnd::kRunning) return false;
   ++ego_.step;
   updateEgoState();

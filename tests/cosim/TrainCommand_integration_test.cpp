@@ -18,8 +18,10 @@
 #include <vector>
 
 #include "channel/radio/Constants.h"
+#include "cosim/loop/RecordReplay.h"
 #include "cosim/records/TrajectoryFile.h"
-#include "tracker/WlsLocalizer.h"
+#include "tracker/nets/TrainingSamples.h"
+#include "tracker/pipeline/ReceiverPipeline.h"
 
 namespace canyon::cosim {
 namespace {
@@ -173,40 +175,41 @@ std::vector<std::vector<double>> readLossCsv(const fs::path& p) {
   return rows;
 }
 
-// The samples `cosim train` builds from a record hold exactly the windows ChatTracker feeds the
-// nets at the same steps when it replays the record as the loop does.
+// The samples `cosim train` builds from a record hold exactly the windows the nets read when the
+// receiver pipeline (the loop's, tracker::ReceiverPipeline) runs on the record, and the targets
+// are the truth (VO-ChAT) and truth - the pipeline's fix (VP-ChAT).
 TEST(TrainCommand, TrainingSamplesEqualTheInferenceInputs) {
   const TrajectoryRecord rec = syntheticTrajectory(0, "train", 30);
   const tracker::nets::ChatInputsOptions options;
-  const tracker::nets::OrientationDataset vo_samples = orientationSamples({rec}, options);
+  const tracker::nets::OrientationDataset vo_samples = tracker::nets::orientationSamples(
+      labelledTrajectories({rec}), options, tracker::nets::HistorySource::kTruth);
   ChatTracker chat(smallVo(), std::nullopt, tracker::LocalizationGeometry{});
-  const tracker::nets::PositionDataset vp_samples = positionSamples({rec}, chat, 0.0);
+  const std::vector<ReplayStep> replay = replayTrajectory(rec, chat, 0.0);
+  const std::vector<std::vector<ReplayStep>> replays{replay};
+  const tracker::nets::PositionDataset vp_samples = tracker::nets::positionSamples(
+      labelledTrajectories({rec}, &replays), options, tracker::nets::HistorySource::kTruth);
   ASSERT_EQ(vo_samples.size(), 30 - 7);
   ASSERT_GT(vp_samples.size(), 15);
 
-  // The loop, by hand: the same calls ReceiverLoop makes, on the recorded channels.
+  // The pipeline itself, step by step, and the windows its nets read.
   ChatTracker loop(smallVo(), std::nullopt, tracker::LocalizationGeometry{});
-  tracker::SingleShotLocalizer wls(geometryOfRecord(rec));
+  tracker::ReceiverPipelineOptions po;
+  po.ukf = false;
+  tracker::ReceiverPipeline pipeline(geometryOfRecord(rec), po, &loop);
+  const CosimConfig config = configOfRecord(rec);
   std::vector<float> vo_channels, vp_channels;
   std::vector<std::uint8_t> vo_valid, vp_valid;
   std::vector<Eigen::Vector2d> fixes, truths;
   for (const TrajectoryStep& s : rec.steps) {
-    loop.beginStep(chatStepFromRecord(s));
+    const tracker::ReceiverOutput& r =
+        pipeline.step(receiverInputOf(s, config, tracker::OrientationInput{}));
     if (const std::optional<ChannelWindow> w = loop.inputs().orientationWindow())
       tracker::nets::appendWindow(*w, &vo_channels, &vo_valid);
-    loop.predictHeading(loop.lastHeading().value_or(0.0));
-    const tracker::WlsFix fix =
-        wls.step(s.time_s, tracker::nets::localizationPathsFromStep(chatStepFromRecord(s)),
-                 tracker::OrientationInput::estimated(loop.currentHeading()))
-            .fix;
-    loop.correctPosition(fix.ok() ? std::optional<Eigen::Vector2d>(fix.position_m) : std::nullopt,
-                         fix.clock_error_s);
-    if (fix.ok()) {
-      if (const std::optional<ChannelWindow> w = loop.inputs().positionWindow()) {
-        tracker::nets::appendWindow(*w, &vp_channels, &vp_valid);
-        fixes.push_back(fix.position_m);
-        truths.push_back(s.true_xy_m);
-      }
+    if (!r.wls_ok) continue;
+    if (const std::optional<ChannelWindow> w = loop.inputs().positionWindow()) {
+      tracker::nets::appendWindow(*w, &vp_channels, &vp_valid);
+      fixes.push_back(r.wls_m);
+      truths.push_back(s.true_xy_m);
     }
   }
   EXPECT_EQ(vo_channels, vo_samples.channels);
@@ -214,7 +217,7 @@ TEST(TrainCommand, TrainingSamplesEqualTheInferenceInputs) {
   EXPECT_EQ(vp_channels, vp_samples.channels);
   EXPECT_EQ(vp_valid, vp_samples.path_valid);
   // The position sequence is relative to the current fix (last row 0) and the target is
-  // truth - the loop's fix.
+  // truth - the pipeline's fix.
   ASSERT_EQ(fixes.size(), static_cast<std::size_t>(vp_samples.size()));
   for (int i = 0; i < vp_samples.size(); ++i) {
     const std::size_t k = static_cast<std::size_t>(i);
@@ -225,9 +228,19 @@ TEST(TrainCommand, TrainingSamplesEqualTheInferenceInputs) {
     EXPECT_FLOAT_EQ(vp_samples.correction_m[k * 2 + 1],
                     static_cast<float>(truths[k].y() - fixes[k].y()));
   }
-  // Targets: truth - fix for VP-ChAT, the true heading for VO-ChAT.
-  EXPECT_FLOAT_EQ(vo_samples.heading_rad.back(),
-                  static_cast<float>(rec.steps.back().true_heading_rad));
+  // Targets: the true heading for VO-ChAT, at every window's last step.
+  for (int i = 0; i < vo_samples.size(); ++i)
+    EXPECT_FLOAT_EQ(
+        vo_samples.heading_rad[static_cast<std::size_t>(i)],
+        static_cast<float>(rec.steps[static_cast<std::size_t>(i) + 7].true_heading_rad));
+  // History entries: the truth in round 1; the replay's own headings with kOwn.
+  const tracker::nets::OrientationDataset own = tracker::nets::orientationSamples(
+      labelledTrajectories({rec}, &replays), options, tracker::nets::HistorySource::kOwn);
+  ASSERT_EQ(own.size(), vo_samples.size());
+  EXPECT_FLOAT_EQ(own.heading_history_rad.back(),
+                  static_cast<float>(replay[28].vochat_heading_rad));
+  EXPECT_FLOAT_EQ(vo_samples.heading_history_rad.back(),
+                  static_cast<float>(rec.steps[28].true_heading_rad));
 }
 
 TEST(TrainCommand, TrainVoThenVpThenEvaluate) {

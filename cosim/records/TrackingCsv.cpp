@@ -1,0 +1,45 @@
+#include "cosim/records/TrackingCsv.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <stdexcept>
+
+#include "channel/radio/Constants.h"
+
+namespace canyon::cosim {
+
+EstimateErrors estimateErrors(const tracker::ReceiverOutput& r, const Eigen::Vector2d& true_xy_m) {
+  EstimateErrors e;
+  if (r.wls_ok) e.wls_m = (r.wls_m - true_xy_m).norm();
+  if (r.ekf_valid) e.ekf_m = (r.ekf_m - true_xy_m).norm();
+  if (r.ukf_valid) e.ukf_m = (r.ukf_m - true_xy_m).norm();
+  if (r.vpchat_valid) e.vpchat_m = (r.vpchat_m - true_xy_m).norm();
+  return e;
+}
+
+std::string trackingCsvHeader() {
+  return "step,selected_array,detected_paths,wls_ok,wls_x_m,wls_y_m,wls_error_m,clock_error_est_s,"
+         "clock_error_true_s,ekf_x_m,ekf_y_m,ekf_error_m,ukf_x_m,ukf_y_m,ukf_error_m,vochat_"
+         "heading_deg,vpchat_x_m,vpchat_y_m,vpchat_error_m,wls_reason\n";
+}
+
+std::string trackingCsvRow(int step, const tracker::ReceiverOutput& r,
+                           const Eigen::Vector2d& true_xy_m, double true_clock_error_s) {
+  const EstimateErrors e = estimateErrors(r, true_xy_m);
+  std::string reason = r.wls_reason;  // a free text: keep the row's columns
+  std::replace(reason.begin(), reason.end(), ',', ';');
+  const double vochat_deg = r.vochat_valid ? r.vochat_heading_rad * 180.0 / kPi : std::nan("");
+  char numbers[8192];  // 19 numbers; "%.4f" of any double fits in 320 characters
+  const int n = std::snprintf(
+      numbers, sizeof numbers,
+      "%d,%d,%d,%d,%.4f,%.4f,%.4f,%.12e,%.12e,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,",
+      step, r.selected_array, r.detected_paths, r.wls_ok ? 1 : 0, r.wls_m.x(), r.wls_m.y(), e.wls_m,
+      r.clock_error_s, true_clock_error_s, r.ekf_m.x(), r.ekf_m.y(), e.ekf_m, r.ukf_m.x(),
+      r.ukf_m.y(), e.ukf_m, vochat_deg, r.vpchat_m.x(), r.vpchat_m.y(), e.vpchat_m);
+  if (n < 0 || n >= static_cast<int>(sizeof numbers))
+    throw std::length_error("tracking.csv: a row's numbers do not fit 8192 characters");
+  return std::string(numbers, static_cast<std::size_t>(n)) + reason + "\n";
+}
+
+}  // namespace canyon::cosim

@@ -1,0 +1,155 @@
+// The receiver pipeline on exact first-order paths of the shared localisation scene: the fix is
+// the true position whenever the compensation heading is the true one, the road direction is
+// the prior everywhere the pipeline needs one, and the options are checked.
+#include "tracker/pipeline/ReceiverPipeline.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <stdexcept>
+#include <vector>
+
+#include "tests/tracker/LocalizationTestScene.h"
+
+namespace canyon::tracker {
+namespace {
+
+using test_scene::firstOrderPaths;
+
+constexpr double kDt = 0.01, kSpeed = 16.7;
+
+// F-MOMP's output as the pipeline reads it: one Z row per path, every row detected.
+nets::ChatStep channelsOf(const std::vector<LocalizationPath>& paths) {
+  nets::ChatStep s;
+  std::array<int, radio::kNumEgoArrays> rows{};
+  for (const LocalizationPath& p : paths) ++rows[static_cast<std::size_t>(p.array)];
+  for (int a = 0; a < radio::kNumEgoArrays; ++a) {
+    s.z[a].resize(rows[a], kZColumns);
+    s.detected[a].assign(static_cast<std::size_t>(rows[a]), 1);
+    rows[a] = 0;
+  }
+  for (const LocalizationPath& p : paths) {
+    const int a = p.array, l = rows[static_cast<std::size_t>(a)]++;
+    s.z[a](l, kZGainAbs) = p.gain_abs;
+    s.z[a](l, kZDelay) = p.delay_rx_s;
+    s.z[a](l, kZAoaAz) = p.aoa_array_local.az_rad;
+    s.z[a](l, kZAoaEl) = p.aoa_array_local.el_rad;
+    s.z[a](l, kZAodAz) = p.aod_bs_local.az_rad;
+    s.z[a](l, kZAodEl) = p.aod_bs_local.el_rad;
+  }
+  s.selected_array = 0;
+  return s;
+}
+
+// A car driving straight at `heading` along the scene's road, clock error 12 ns.
+ReceiverInput inputAt(int k, double heading, const OrientationInput& orientation) {
+  const LocalizationGeometry g;
+  const double t = k * kDt;
+  const Eigen::Vector2d centre = Eigen::Vector2d(60.0, -1.75) +
+                                 kSpeed * t * Eigen::Vector2d(std::cos(heading), std::sin(heading));
+  ReceiverInput in;
+  in.time_s = t;
+  in.channels = channelsOf(firstOrderPaths(g, centre, heading, 12e-9, true, nullptr, nullptr));
+  in.orientation = orientation;
+  in.odometry.speed_mps = kSpeed;
+  in.odometry.yaw_rate_radps = 0.0;
+  return in;
+}
+
+Eigen::Vector2d truthAt(int k, double heading) {
+  return Eigen::Vector2d(60.0, -1.75) +
+         kSpeed * k * kDt * Eigen::Vector2d(std::cos(heading), std::sin(heading));
+}
+
+TEST(ReceiverPipeline, TrueHeadingGivesTheTrueFixAndTheFiltersFollow) {
+  const double heading = 0.05;
+  ReceiverPipeline pipeline(LocalizationGeometry{}, ReceiverPipelineOptions{});
+  for (int k = 0; k < 60; ++k) {
+    const ReceiverOutput& r =
+        pipeline.step(inputAt(k, heading, OrientationInput::trueOrientationForEvaluation(heading)));
+    ASSERT_TRUE(r.wls_ok) << "step " << k << ": " << r.wls_reason;
+    EXPECT_LT((r.wls_m - truthAt(k, heading)).norm(), 1e-6) << "step " << k;
+    EXPECT_NEAR(r.clock_error_s, 12e-9, 1e-14);
+    EXPECT_DOUBLE_EQ(r.compensation_heading_rad, heading);
+    EXPECT_GT(r.detected_paths, 4);
+    EXPECT_TRUE(r.ekf_valid);
+    EXPECT_TRUE(r.ukf_valid);
+    EXPECT_FALSE(r.vochat_valid);  // no nets
+    EXPECT_FALSE(r.vpchat_valid);
+  }
+  // Exact fixes: both filters end within centimetres of the truth.
+  const ReceiverOutput& last =
+      pipeline.step(inputAt(60, heading, OrientationInput::trueOrientationForEvaluation(heading)));
+  EXPECT_LT((last.ekf_m - truthAt(60, heading)).norm(), 0.05);
+  EXPECT_LT((last.ukf_m - truthAt(60, heading)).norm(), 0.05);
+}
+
+TEST(ReceiverPipeline, WithoutCompensationTheRoadDirectionIsTheHeadingAssumed) {
+  // The car drives along a road at 0.3 rad. Without compensation the WLS assumes the road's
+  // direction: exact when the pipeline knows the road, off by metres when it assumes +x.
+  const double road = 0.3;
+  ReceiverPipelineOptions knows;
+  knows.road_direction_rad = road;
+  ReceiverPipeline right(LocalizationGeometry{}, knows);
+  ReceiverPipeline wrong(LocalizationGeometry{}, ReceiverPipelineOptions{});
+  for (int k = 0; k < 5; ++k) {
+    const ReceiverInput in = inputAt(k, road, OrientationInput::none());
+    const ReceiverOutput& r = right.step(in);
+    ASSERT_TRUE(r.wls_ok) << r.wls_reason;
+    EXPECT_TRUE(std::isnan(r.compensation_heading_rad));
+    EXPECT_LT((r.wls_m - truthAt(k, road)).norm(), 1e-6);
+    const ReceiverOutput& w = wrong.step(in);
+    EXPECT_TRUE(!w.wls_ok || (w.wls_m - truthAt(k, road)).norm() > 0.5);
+  }
+  // The EKF starts from the road direction (its first fix sets the position only).
+  ReceiverPipeline fresh(LocalizationGeometry{}, knows);
+  const ReceiverOutput& first = fresh.step(inputAt(0, road, OrientationInput::none()));
+  ASSERT_TRUE(first.ekf_valid);
+  EXPECT_DOUBLE_EQ(first.ekf_heading_rad, road);
+}
+
+TEST(ReceiverPipeline, ResetForgetsTheTrajectory) {
+  ReceiverPipeline pipeline(LocalizationGeometry{}, ReceiverPipelineOptions{});
+  std::vector<Eigen::Vector2d> first;
+  for (int k = 0; k < 10; ++k)
+    first.push_back(
+        pipeline.step(inputAt(k, 0.0, OrientationInput::trueOrientationForEvaluation(0.0))).ekf_m);
+  pipeline.reset();
+  for (int k = 0; k < 10; ++k)
+    EXPECT_EQ(
+        pipeline.step(inputAt(k, 0.0, OrientationInput::trueOrientationForEvaluation(0.0))).ekf_m,
+        first[static_cast<std::size_t>(k)]);
+}
+
+TEST(ReceiverPipeline, UkfOffGivesNoUkfEstimate) {
+  ReceiverPipelineOptions o;
+  o.ukf = false;
+  ReceiverPipeline pipeline(LocalizationGeometry{}, o);
+  const ReceiverOutput& r =
+      pipeline.step(inputAt(0, 0.0, OrientationInput::trueOrientationForEvaluation(0.0)));
+  EXPECT_TRUE(r.wls_ok);
+  EXPECT_FALSE(r.ukf_valid);
+}
+
+TEST(ReceiverPipeline, BadOptionsThrowNamingTheField) {
+  const auto message = [](const ReceiverPipelineOptions& o) {
+    try {
+      ReceiverPipeline p(LocalizationGeometry{}, o);
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string("no throw");
+  };
+  ReceiverPipelineOptions o;
+  o.road_direction_rad = std::nan("");
+  EXPECT_NE(message(o).find("road_direction_rad"), std::string::npos) << message(o);
+  o = ReceiverPipelineOptions{};
+  o.ukf_prior_speed_sd_mps = 0.0;
+  EXPECT_NE(message(o).find("ukf_prior_speed_sd_mps"), std::string::npos) << message(o);
+  o = ReceiverPipelineOptions{};
+  o.ukf_options.odometer_speed_sd_mps = -1.0;
+  EXPECT_NE(message(o).find("odometer_speed_sd_mps"), std::string::npos) << message(o);
+}
+
+}  // namespace
+}  // namespace canyon::tracker

@@ -1,0 +1,148 @@
+#include "tracker/pipeline/ReceiverPipeline.h"
+
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <vector>
+
+#include "tracker/OptionCheck.h"
+#include "tracker/Stopwatch.h"
+
+namespace canyon::tracker {
+
+bool ReceiverPipelineOptions::IsValid(std::string* why) const {
+  if (!std::isfinite(road_direction_rad))
+    return detail::failOption(why, "ReceiverPipelineOptions", "road_direction_rad",
+                              road_direction_rad, "finite (rad)");
+  if (!detail::positiveFinite(ukf_prior_speed_sd_mps))
+    return detail::failOption(why, "ReceiverPipelineOptions", "ukf_prior_speed_sd_mps",
+                              ukf_prior_speed_sd_mps, "finite and > 0 (m/s)");
+  return ukf_options.IsValid(why);
+}
+
+namespace {
+const ReceiverPipelineOptions& checked(const ReceiverPipelineOptions& options) {
+  detail::requireValid(options, "ReceiverPipeline");
+  return options;
+}
+}  // namespace
+
+ReceiverPipeline::ReceiverPipeline(const LocalizationGeometry& geometry,
+                                   const ReceiverPipelineOptions& options, nets::ChatTracker* chat)
+    : geometry_(geometry), options_(checked(options)), chat_(chat), wls_(geometry) {
+  reset();
+}
+
+void ReceiverPipeline::reset() {
+  if (chat_) chat_->reset();
+  wls_.reset();
+  ekf_ = PoseEkf();
+  ukf_.reset();
+  if (options_.ukf) ukf_.emplace(geometry_, options_.ukf_options);
+  last_time_s_.reset();
+  out_ = ReceiverOutput{};
+}
+
+OrientationInput ReceiverPipeline::orientationStep(const ReceiverInput& input) {
+  OrientationInput compensation = input.orientation;
+  if (compensation.mode == OrientationMode::kNone)
+    compensation.nominal_heading_rad = options_.road_direction_rad;
+  if (chat_) {
+    // VO-ChAT's prior before its first output (and at steps it cannot run) is its own last
+    // heading, else the road's direction.
+    const auto t0 = std::chrono::steady_clock::now();
+    chat_->beginStep(input.channels);
+    const double prior = chat_->lastHeading().value_or(options_.road_direction_rad);
+    const std::optional<double> heading = chat_->predictHeading(prior);
+    out_.vochat_valid = heading.has_value();
+    out_.vochat_heading_rad = heading.value_or(prior);
+    if (input.orientation.mode == OrientationMode::kEstimated)
+      compensation = OrientationInput::estimated(chat_->currentHeading());
+    out_.nets_ms += msSince(t0);
+  }
+  double h = std::numeric_limits<double>::quiet_NaN();
+  std::string unused;
+  out_.compensation_heading_rad =
+      compensation.mode != OrientationMode::kNone && compensationHeading(compensation, &h, &unused)
+          ? h
+          : std::numeric_limits<double>::quiet_NaN();
+  return compensation;
+}
+
+void ReceiverPipeline::ekfStep(double time_s) {
+  if (last_time_s_ && ekf_.initialized()) ekf_.predict(time_s - *last_time_s_);
+  if (out_.wls_ok) {
+    if (!ekf_.initialized()) {
+      EkfPrior prior;
+      prior.heading_rad = options_.road_direction_rad;
+      ekf_.initialize(out_.wls_m, prior);
+    } else {
+      ekf_.update(out_.wls_m);
+    }
+  }
+  out_.ekf_valid = ekf_.initialized();
+  if (out_.ekf_valid) {
+    out_.ekf_m = ekf_.position();
+    out_.ekf_heading_rad = ekf_.heading();
+  }
+}
+
+void ReceiverPipeline::ukfStep(const ReceiverInput& input,
+                               const std::vector<LocalizationPath>& paths, double c_t_off_m) {
+  // Paths (not fixes) and odometry; started at the first WLS fix with the road's direction as
+  // the heading prior and the fix's clock offset.
+  if (ukf_->initialized()) {
+    ukf_->predict(last_time_s_ ? input.time_s - *last_time_s_ : 0.0, input.odometry);
+    ukf_->updateOdometry(input.odometry);
+    ukf_->updatePaths(paths);
+  } else if (out_.wls_ok) {
+    UkfPrior prior;
+    prior.position_m = out_.wls_m;
+    prior.heading_rad = options_.road_direction_rad;
+    prior.c_t_off_m = c_t_off_m;
+    if (input.odometry.speed_mps) {
+      prior.speed_mps = *input.odometry.speed_mps;
+      prior.speed_sd_mps = options_.ukf_prior_speed_sd_mps;
+    }
+    ukf_->initialize(prior);
+  }
+  out_.ukf_valid = ukf_->initialized();
+  if (out_.ukf_valid) out_.ukf_m = ukf_->position();
+}
+
+const ReceiverOutput& ReceiverPipeline::step(const ReceiverInput& input) {
+  out_ = ReceiverOutput{};
+  out_.selected_array = input.channels.selected_array;
+  auto t0 = std::chrono::steady_clock::now();
+  const std::vector<LocalizationPath> paths = nets::localizationPathsFromStep(input.channels);
+  for (const std::vector<std::uint8_t>& detected : input.channels.detected)
+    for (const std::uint8_t d : detected) out_.detected_paths += d != 0 ? 1 : 0;
+  out_.localization_ms = msSince(t0);
+
+  const OrientationInput compensation = orientationStep(input);
+
+  t0 = std::chrono::steady_clock::now();
+  const SingleShotResult fix = wls_.step(input.time_s, paths, compensation);
+  out_.wls_ok = fix.fix.ok();
+  out_.wls_reason = fix.fix.reason;
+  out_.wls_m = fix.fix.position_m;
+  out_.wls_position_dop = fix.fix.position_dop;
+  out_.clock_error_s = fix.fix.clock_error_s;
+  ekfStep(input.time_s);
+  if (ukf_) ukfStep(input, paths, fix.fix.c_t_off_m);
+  last_time_s_ = input.time_s;
+  out_.localization_ms += msSince(t0);
+
+  if (chat_) {
+    t0 = std::chrono::steady_clock::now();
+    const std::optional<Eigen::Vector2d> corrected = chat_->correctPosition(
+        out_.wls_ok ? std::optional<Eigen::Vector2d>(out_.wls_m) : std::nullopt,
+        out_.clock_error_s);
+    out_.vpchat_valid = corrected.has_value();
+    if (corrected) out_.vpchat_m = *corrected;
+    out_.nets_ms += msSince(t0);
+  }
+  return out_;
+}
+
+}  // namespace canyon::tracker

@@ -1,0 +1,112 @@
+#pragma once
+
+#include <limits>
+#include <optional>
+#include <string>
+
+#include <Eigen/Core>
+
+#include "tracker/Ekf.h"
+#include "tracker/LocalizationTypes.h"
+#include "tracker/OrientationCompensation.h"
+#include "tracker/Ukf.h"
+#include "tracker/WlsLocalizer.h"
+#include "tracker/nets/ChatInputs.h"
+#include "tracker/nets/ChatTracker.h"
+
+// The receiver after F-MOMP, one step per call (paper Sec. III, Fig. 2 of the LaTeX):
+//   1. orientation: VO-ChAT's heading (Sec. III-B, eq. (26)), or the mode's heading;
+//   2. AoA compensation with that heading and the single-shot WLS fix (Sec. III-C,
+//      eqs. (geo_formu)-(loc_WLS));
+//   3. the EKF over the fixes (constant turn rate and velocity; a baseline of Sec. IV-C);
+//   4. VP-ChAT's correction of the fix (Sec. III-D, eq. (34) and the r~ = r^ + dr^ after it);
+//   5. the UKF baseline of Bader et al. on the paths and the odometry.
+// Its input is F-MOMP's output per array (Z, detected rows, selected array), the time and the
+// odometry; its only prior knowledge is the map's road direction. The closed loop
+// (cosim/loop/ReceiverLoop) feeds it live estimates, the training replay and the tests feed it
+// the estimates stored in records.h5: one chain, so a replay reproduces the run.
+namespace canyon::tracker {
+
+struct ReceiverPipelineOptions {
+  /// The road's direction, rad counter-clockwise from +x: a map fact, not a measurement. It is
+  /// VO-ChAT's prior before its first output, the EKF's and the UKF's initial heading and the
+  /// nominal heading of OrientationMode::kNone. Finite. Default: the scenarios' road along +x.
+  double road_direction_rad = 0.0;
+  bool ukf = true;  ///< run the UKF baseline
+  /// The UKF's options (the receiver knows its sensors' data-sheet noise).
+  UkfOptions ukf_options;
+  /// Sigma of the UKF's initial speed when the odometer gives one, m/s, > 0.
+  double ukf_prior_speed_sd_mps = 0.5;
+
+  bool IsValid(std::string* why) const;
+};
+
+struct ReceiverInput {
+  double time_s = 0.0;
+  /// F-MOMP's output: Z and the detected rows per array, the selected array (history fields
+  /// unused).
+  nets::ChatStep channels;
+  /// tracker.orientation: kEstimated compensates with VO-ChAT's heading when a VO-ChAT is
+  /// loaded (the input's value is then unused); the evaluation modes as documented there.
+  OrientationInput orientation;
+  Odometry odometry;  ///< UKF only
+};
+
+struct ReceiverOutput {
+  int selected_array = -1;    ///< as in the input
+  int detected_paths = 0;     ///< detected rows over all arrays
+  bool vochat_valid = false;  ///< VO-ChAT ran (model loaded, Gamma steps of history)
+  /// VO-ChAT's heading, else its prior (the previous heading, else the road direction), rad.
+  double vochat_heading_rad = 0.0;
+  /// Heading the AoA were compensated with, rad (NaN when not compensated).
+  double compensation_heading_rad = 0.0;
+  bool wls_ok = false;
+  std::string wls_reason;
+  Eigen::Vector2d wls_m = Eigen::Vector2d::Zero();
+  double wls_position_dop = std::numeric_limits<double>::quiet_NaN();  ///< WlsFix::position_dop
+  double clock_error_s = 0.0;  ///< WLS estimate of the receiver clock error
+  bool ekf_valid = false;
+  Eigen::Vector2d ekf_m = Eigen::Vector2d::Zero();
+  double ekf_heading_rad = 0.0;
+  bool ukf_valid = false;
+  Eigen::Vector2d ukf_m = Eigen::Vector2d::Zero();
+  bool vpchat_valid = false;
+  Eigen::Vector2d vpchat_m = Eigen::Vector2d::Zero();
+  double localization_ms = 0.0;  ///< WLS, EKF, UKF
+  double nets_ms = 0.0;          ///< VO-ChAT + VP-ChAT inference
+};
+
+class ReceiverPipeline {
+ public:
+  /// `chat` (may be null: no nets) is the caller's and must outlive the pipeline; the pipeline
+  /// resets it. Throws std::invalid_argument naming a bad option.
+  ReceiverPipeline(const LocalizationGeometry& geometry, const ReceiverPipelineOptions& options,
+                   nets::ChatTracker* chat = nullptr);
+
+  const ReceiverOutput& step(const ReceiverInput& input);
+  /// Forgets every state (a new trajectory).
+  void reset();
+
+  const ReceiverPipelineOptions& options() const { return options_; }
+  const PoseEkf& ekf() const { return ekf_; }
+  /// The nets' history (tests, the training replay); null without nets.
+  const nets::ChatTracker* chat() const { return chat_; }
+
+ private:
+  /// Step 1: VO-ChAT's heading and the compensation it implies.
+  OrientationInput orientationStep(const ReceiverInput& input);
+  void ekfStep(double time_s);
+  void ukfStep(const ReceiverInput& input, const std::vector<LocalizationPath>& paths,
+               double c_t_off_m);
+
+  LocalizationGeometry geometry_;
+  ReceiverPipelineOptions options_;
+  nets::ChatTracker* chat_;
+  SingleShotLocalizer wls_;
+  PoseEkf ekf_;
+  std::optional<BaderUkf> ukf_;
+  std::optional<double> last_time_s_;
+  ReceiverOutput out_;
+};
+
+}  // namespace canyon::tracker
