@@ -47,6 +47,8 @@ find_package(Boost 1.74 REQUIRED COMPONENTS program_options)
 find_package(tinyxml2 REQUIRED)
 find_package(ZLIB REQUIRED)
 find_package(HDF5 REQUIRED COMPONENTS CXX)
+# nlohmann_json (header-only): summary.json, job lists and sweep.json, in cosim/ only.
+find_package(nlohmann_json 3 REQUIRED)
 # LibTorch (Debian's 1.13): only tracker/nets/ sources include its headers.
 find_package(Torch REQUIRED)
 find_package(Threads REQUIRED)

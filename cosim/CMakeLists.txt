@@ -4,7 +4,7 @@
 canyon_module_library(canyon_cosim NO_INSTALL
   SOURCES_GLOB ${CMAKE_CURRENT_SOURCE_DIR}/*/[A-Z]*.cpp
   PUBLIC canyon_driver_model canyon_channel canyon_tracker canyon_nets Boost::program_options
-         ${SUMO_LIBSUMO} ${SUMO_LIBTRACI} Threads::Threads)
+         nlohmann_json::nlohmann_json ${SUMO_LIBSUMO} ${SUMO_LIBTRACI} Threads::Threads)
 target_include_directories(canyon_cosim SYSTEM PUBLIC ${SUMO_INCLUDE_DIR})
 # HDF5 (trajectory files) stays inside TrajectoryFile.cpp; tinyxml2 reads lane shapes of a net.
 target_link_libraries(canyon_cosim PRIVATE HDF5::HDF5 tinyxml2::tinyxml2)

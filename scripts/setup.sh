@@ -13,6 +13,7 @@ PACKAGES=(
   libgtest-dev libbenchmark-dev      # tests and benchmarks
   xvfb                               # tests: the sumo-gui live view on a virtual display
   libhdf5-dev                        # datasets and records (C++ API)
+  nlohmann-json3-dev                 # summary.json, sweep job lists and sweep.json
   libtorch-dev libopenblas0-openmp   # VO-ChAT / VP-ChAT (OpenBLAS: ~12x faster than reference BLAS)
   python3 python3-matplotlib python3-h5py  # plots
 )
