@@ -9,9 +9,9 @@
 #include "cosim/jobs/Interrupt.h"
 #include "cosim/jobs/ProgressLine.h"
 #include "cosim/loop/TrackingRun.h"
-#include "cosim/records/Json.h"
 #include "cosim/records/Recorder.h"
 #include "cosim/records/RunDirectory.h"
+#include "cosim/records/SummaryFile.h"
 
 namespace canyon::cosim {
 
@@ -62,12 +62,12 @@ void runImport(const CosimConfig& config, const std::string& effective_ini,
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   recorder.close();
 
-  Json summary;
+  nlohmann::ordered_json summary;
   summary["steps"] = n;
   summary["source"] = request.format + ":" + request.dir;
   tracking.finish(&summary);
   summary["timing_ms_per_step"]["total"] = total_ms / std::max(1, n);
-  writeFileAtomically(dir.file("summary.json"), summary.dump());
+  writeFileAtomically(dir.file("summary.json"), summaryFileText(summary));
   throwIfInterrupted();
   dir.commit();
   std::printf("cosim import: %d snapshots from %s -> %s\n", n, request.dir.c_str(),

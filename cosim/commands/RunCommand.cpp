@@ -13,9 +13,10 @@
 #include "cosim/jobs/Interrupt.h"
 #include "cosim/jobs/ProgressLine.h"
 #include "cosim/loop/TrackingRun.h"
-#include "cosim/records/Json.h"
+#include "cosim/records/OrderedJsonFile.h"
 #include "cosim/records/Recorder.h"
 #include "cosim/records/RunDirectory.h"
+#include "cosim/records/SummaryFile.h"
 #include "cosim/sumo/CoSimulation.h"
 #include "tracker/Statistics.h"
 
@@ -47,45 +48,44 @@ channel::TrafficSnapshot snapshotOf(const CoSimulation& sim) {
 
 }  // namespace
 
-void printSummaryTable(Json& summary) {
-  auto at = [](const Json* j, std::initializer_list<const char*> keys) -> double {
-    for (const char* k : keys) {
-      if (!j) return NAN;
-      j = j->get(k);
-    }
-    return j ? j->number() : NAN;
+void printSummaryTable(const nlohmann::ordered_json& summary) {
+  // The number at `keys` below `j`; NaN (printed "nan") when absent or null.
+  auto at = [](const nlohmann::ordered_json* j, std::initializer_list<const char*> keys) {
+    for (const char* k : keys) j = j ? member(*j, k) : nullptr;
+    return j && j->is_number() ? j->get<double>() : NAN;
   };
-  const Json* pos = summary.get("position_error_m");
+  const nlohmann::ordered_json* pos = member(summary, "position_error_m");
   if (pos) {
     std::printf("  %-22s %8s %8s %8s %8s\n", "position error [m]", "p50", "p80", "p95", "mean");
     for (const char* e : {"wls", "ekf", "ukf", "vpchat"}) {
-      if (!pos->get(e)) continue;
+      if (!member(*pos, e)) continue;
       std::printf("  %-22s %8.3f %8.3f %8.3f %8.3f\n", e, at(pos, {e, "p50"}), at(pos, {e, "p80"}),
                   at(pos, {e, "p95"}), at(pos, {e, "mean"}));
     }
   }
-  const Json* ori = summary.get("orientation_error_deg");
-  if (ori && ori->get("vochat"))
+  const nlohmann::ordered_json* ori = member(summary, "orientation_error_deg");
+  if (ori && member(*ori, "vochat"))
     std::printf("  %-22s %8.3f %8.3f %8.3f %8.3f\n", "vochat heading [deg]",
                 at(ori, {"vochat", "p50"}), at(ori, {"vochat", "p80"}), at(ori, {"vochat", "p95"}),
                 at(ori, {"vochat", "mean"}));
-  const Json* ch = summary.get("channel_error");
-  if (ch && ch->get("delay_ns")) {
+  const nlohmann::ordered_json* ch = member(summary, "channel_error");
+  if (ch && member(*ch, "delay_ns")) {
     std::printf("  %-22s %8s %8s %8s\n", "channel error", "p50", "p80", "p95");
     for (const char* e : {"delay_ns", "aoa_az_deg", "aoa_el_deg", "aod_az_deg", "aod_el_deg"})
       std::printf("  %-22s %8.3f %8.3f %8.3f\n", e, at(ch, {e, "p50"}), at(ch, {e, "p80"}),
                   at(ch, {e, "p95"}));
   }
-  const Json* t = summary.get("timing_ms_per_step");
+  const nlohmann::ordered_json* t = member(summary, "timing_ms_per_step");
   if (t) {
     std::printf("  timing [ms/step]:");
     for (const char* e :
          {"sumo", "driver", "raytrace", "radio", "fmomp", "localization", "nets", "total"})
-      if (t->get(e)) std::printf(" %s %.3f", e, t->get(e)->number());
+      if (member(*t, e)) std::printf(" %s %.3f", e, at(t, {e}));
     std::printf("\n");
-    if (const Json* d = t->get("total_per_step"))
-      std::printf("  step wall time [ms]: p50 %.3f, p80 %.3f, p95 %.3f\n", d->get("p50")->number(),
-                  d->get("p80")->number(), d->get("p95")->number());
+    if (member(*t, "total_per_step"))
+      std::printf("  step wall time [ms]: p50 %.3f, p80 %.3f, p95 %.3f\n",
+                  at(t, {"total_per_step", "p50"}), at(t, {"total_per_step", "p80"}),
+                  at(t, {"total_per_step", "p95"}));
   }
 }
 
@@ -138,7 +138,7 @@ RunResult runScenario(const CosimConfig& config, const std::string& effective_in
   result.end_message = sim.endMessage();
   result.ok = sim.end() == RunEnd::kCompleted || sim.end() == RunEnd::kEgoArrived;
 
-  Json summary;
+  nlohmann::ordered_json summary;
   summary["steps"] = steps;
   summary["end"] = result.end;
   if (!result.end_message.empty()) summary["end_message"] = result.end_message;
@@ -146,12 +146,12 @@ RunResult runScenario(const CosimConfig& config, const std::string& effective_in
   summary["ego_lateral_offset_abs_m"] = percentileSummary(lateral_abs_m);
   summary["ego_heading_deviation_abs_deg"] = percentileSummary(heading_dev_abs_deg);
   tracking.finish(&summary, result.end);
-  Json& timing = summary["timing_ms_per_step"];
+  nlohmann::ordered_json& timing = summary["timing_ms_per_step"];
   timing["sumo"] = sumo_ms / steps;
   timing["driver"] = driver_ms / steps;
   timing["total"] = total_ms / steps;
   timing["total_per_step"] = percentileSummary(step_ms);
-  writeFileAtomically(dir.file("summary.json"), summary.dump());
+  writeFileAtomically(dir.file("summary.json"), summaryFileText(summary));
   throwIfInterrupted();
   dir.commit();
   if (!quiet) {

@@ -4,8 +4,9 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json_fwd.hpp>
+
 #include "cosim/config/CosimConfig.h"
-#include "cosim/records/Json.h"
 
 namespace canyon::cosim {
 
@@ -18,7 +19,7 @@ struct RunResult {
 };
 
 /// The short table `cosim run` and `cosim import` print: errors per estimator and timing.
-void printSummaryTable(Json& summary);
+void printSummaryTable(const nlohmann::ordered_json& summary);
 
 /// How runScenario() writes and reports.
 struct RunOutput {

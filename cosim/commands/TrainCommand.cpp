@@ -27,8 +27,8 @@
 #include "cosim/config/ResourcePaths.h"
 #include "cosim/jobs/Subprocess.h"
 #include "cosim/loop/Stopwatch.h"
-#include "cosim/records/Json.h"
 #include "cosim/records/RunDirectory.h"
+#include "cosim/records/SummaryFile.h"
 #include "cosim/records/TrajectoryFile.h"
 #include "tracker/Ekf.h"
 #include "tracker/Statistics.h"
@@ -649,7 +649,7 @@ void runEvaluateNets(const EvaluateRequest& r, std::ostream& progress) {
   csv.close();
   if (!csv) throw std::runtime_error("cannot write " + out.file("steps.csv").string());
 
-  Json summary;
+  nlohmann::ordered_json summary;
   summary["data"] = r.data_file;
   summary["vochat_model"] = r.vo_model;
   summary["vpchat_model"] = r.vp_model;
@@ -659,7 +659,7 @@ void runEvaluateNets(const EvaluateRequest& r, std::ostream& progress) {
   const auto stat = [&](const std::string& group, const std::string& name,
                         const std::vector<double>& v) {
     if (v.empty()) return;
-    Json& j = summary[group][name];
+    nlohmann::ordered_json& j = summary[group][name];
     j = percentileSummary(v);
     j["steps"] = static_cast<int>(v.size());
   };
@@ -674,7 +674,7 @@ void runEvaluateNets(const EvaluateRequest& r, std::ostream& progress) {
   stat("position_error_m", "vpchat_else_ekf", vpc_ekf);
   stat("position_error_m", "ukf_dataset_run", ukf);
   stat("timing_ms_per_step", "nets", nets_ms);
-  writeFileAtomically(out.file("summary.json"), summary.dump() + "\n");
+  writeFileAtomically(out.file("summary.json"), summaryFileText(summary) + "\n");
   out.commit();
 
   const auto line = [&](const char* name, const std::vector<double>& v) {

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <complex>
 
+#include <nlohmann/json.hpp>
+
 #include "channel/radio/Ura.h"
 #include "tracker/ChannelMetrics.h"
 #include "tracker/Statistics.h"
@@ -11,8 +13,9 @@
 namespace canyon::cosim {
 namespace {
 
-Json percentiles(std::vector<double> v) {
-  Json j;
+/// p50/p80/p95 of `v`; null for no values.
+nlohmann::ordered_json percentiles(std::vector<double> v) {
+  nlohmann::ordered_json j;
   if (v.empty()) return j;
   std::sort(v.begin(), v.end());
   j["p50"] = tracker::percentileOfSorted(v, 50);
@@ -46,15 +49,15 @@ void ChannelErrors::add(const tracker::ArrayChannelEstimate& estimate, int array
   }
 }
 
-Json ChannelErrors::summary() const {
-  Json j;
+nlohmann::ordered_json ChannelErrors::summary() const {
+  nlohmann::ordered_json j;
   if (errors_.empty()) return j;
   auto column = [](const std::vector<Error>& es, double Error::*field) {
     std::vector<double> v;
     for (const Error& e : es) v.push_back(e.*field);
     return v;
   };
-  auto fill = [&](Json* out, const std::vector<Error>& es) {
+  auto fill = [&](nlohmann::ordered_json* out, const std::vector<Error>& es) {
     (*out)["delay_ns"] = percentiles(column(es, &Error::delay_ns));
     (*out)["aoa_az_deg"] = percentiles(column(es, &Error::aoa_az_deg));
     (*out)["aoa_el_deg"] = percentiles(column(es, &Error::aoa_el_deg));

@@ -3,9 +3,11 @@
 #include <array>
 #include <vector>
 
+// Declarations only: the full <nlohmann/json.hpp> (large) is for the files that use the values.
+#include <nlohmann/json_fwd.hpp>
+
 #include "channel/Path.h"
 #include "channel/radio/ArrayLayout.h"
-#include "cosim/records/Json.h"
 #include "tracker/ChannelEstimate.h"
 
 // Channel-tracking errors of one run: each detected estimated path matched to its closest true
@@ -23,7 +25,7 @@ class ChannelErrors {
 
   /// summary.json's channel_error: p50/p80/p95 of delay (ns) and the four angles (deg), plus
   /// the same split at the median path power ("strong" / "weak").
-  Json summary() const;
+  nlohmann::ordered_json summary() const;
   int matched() const { return static_cast<int>(errors_.size()); }
 
  private:

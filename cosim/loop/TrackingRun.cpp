@@ -8,6 +8,7 @@
 
 #include "channel/radio/Constants.h"
 #include "channel/radio/Ura.h"
+#include "cosim/records/SummaryFile.h"
 #include "cosim/records/TrajectoryFile.h"
 #include "tracker/Statistics.h"
 
@@ -167,7 +168,7 @@ void TrackingRun::step(const channel::TrafficSnapshot& snapshot) {
   tracking_->flush();
 }
 
-void TrackingRun::finish(Json* summary, const std::string& end) {
+void TrackingRun::finish(nlohmann::ordered_json* summary, const std::string& end) {
   channel_recorder_.close();
   if (tracking_) tracking_->close();
   record_.end = end;
@@ -175,7 +176,7 @@ void TrackingRun::finish(Json* summary, const std::string& end) {
   records.write(record_);
   records.close();
   const double n = std::max(1, steps_);
-  Json& ch = (*summary)["channel"];
+  nlohmann::ordered_json& ch = (*summary)["channel"];
   static const char* kNames[radio::kNumEgoArrays] = {"front", "back", "right", "left"};
   int all_blocked = 0;
   for (const ChannelStepStats& s : stats_)
@@ -212,12 +213,12 @@ void TrackingRun::finish(Json* summary, const std::string& end) {
       (*summary)["orientation_error_deg"]["vochat"] = percentileSummary(vochat_error_deg_);
     (*summary)["channel_error"] = channel_errors_.summary();
     const tracker::ArrayTrackerCounters c = receiver_->channelTracker().counters();
-    Json& track = (*summary)["track"];
+    nlohmann::ordered_json& track = (*summary)["track"];
     track["no_fix_steps"] = no_fix_steps_;
     track["losses"] = c.losses;
     track["reacquisitions"] = c.reacquisitions;
   }
-  Json& t = (*summary)["timing_ms_per_step"];
+  nlohmann::ordered_json& t = (*summary)["timing_ms_per_step"];
   t["raytrace"] = raytrace_ms_ / n;
   t["radio"] = radio_ms_ / n;
   if (receiver_) {

@@ -6,6 +6,8 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json_fwd.hpp>
+
 #include "channel/PathSource.h"
 #include "channel/Scene.h"
 #include "cosim/config/CosimConfig.h"
@@ -13,7 +15,6 @@
 #include "cosim/loop/ChannelStage.h"
 #include "cosim/loop/OdometrySynthesizer.h"
 #include "cosim/loop/ReceiverLoop.h"
-#include "cosim/records/Json.h"
 #include "cosim/records/OutputFile.h"
 #include "cosim/records/TrajectoryRecord.h"
 
@@ -34,7 +35,7 @@ class TrackingRun {
   /// Adds channel, channel_error, position_error_m, track and the stage timings to `summary`,
   /// and writes records.h5 (the trajectory record, docs/dataset.md) with `end`, how the run
   /// ended (RunEnd as text).
-  void finish(Json* summary, const std::string& end = "completed");
+  void finish(nlohmann::ordered_json* summary, const std::string& end = "completed");
 
   /// Truth and estimates of every step so far (what records.h5 holds).
   const TrajectoryRecord& record() const { return record_; }

@@ -1,5 +1,5 @@
-// JsonValue: reads what cosim/records/Json writes, round-trips the sweep files, and names the place
-// of a syntax error.
+// JsonValue: round-trips the sweep files and names the place of a syntax error. (Reading
+// summary.json: SummaryFile_test, SummarySchema_test.)
 #include "cosim/records/JsonValue.h"
 
 #include <gtest/gtest.h>
@@ -7,27 +7,8 @@
 #include <stdexcept>
 #include <string>
 
-#include "cosim/records/Json.h"
-
 namespace canyon::cosim {
 namespace {
-
-TEST(JsonValue, ReadsWhatTheSummaryWriterWrites) {
-  Json j;
-  j["steps"] = 250;
-  j["end"] = "completed";
-  j["position_error_m"]["wls"] = percentileSummary({0.1, 0.2, 0.3});
-  j["nan"] = std::nan("");
-  j["quote"] = "a \"b\"\n";
-  const JsonValue v = JsonValue::parse(j.dump(), "summary");
-  EXPECT_EQ(v.get("steps")->number(), 250);
-  EXPECT_EQ(v.get("end")->string(), "completed");
-  EXPECT_NEAR(v.at("position_error_m.wls.p50")->number(), 0.2, 1e-9);
-  EXPECT_TRUE(v.get("nan")->isNull());
-  EXPECT_EQ(v.get("quote")->string(), "a \"b\"\n");
-  EXPECT_EQ(v.at("position_error_m.ukf.p50"), nullptr);
-  EXPECT_EQ(v.at("steps.p50"), nullptr);
-}
 
 TEST(JsonValue, RoundTripsArraysObjectsAndNumbers) {
   JsonValue root = JsonValue::object();
