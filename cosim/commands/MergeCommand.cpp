@@ -21,13 +21,14 @@
 #include "cosim/config/CosimConfig.h"
 #include "cosim/config/ValueList.h"
 #include "cosim/jobs/Interrupt.h"
-#include "cosim/records/JsonValue.h"
+#include "cosim/records/OrderedJsonFile.h"
 #include "cosim/records/RunDirectory.h"
 
 namespace canyon::cosim {
 namespace {
 
 namespace fs = std::filesystem;
+using nlohmann::ordered_json;
 
 /// Every key of a configuration file cosim wrote (base.ini, a job's config.ini), read through
 /// the schema (Boost's .ini parser), with the values as written; empty when it does not load.
@@ -79,13 +80,37 @@ std::string csvCell(const std::string& s) {
   return out + "\"";
 }
 
-/// A config value as JSON: a number when it reads as one.
-JsonValue configValue(const std::string& text) {
-  double d = 0;
+/// A config value as JSON: an integer or a number when it reads as one, else the text.
+ordered_json configValue(const std::string& text) {
   const char* end = text.data() + text.size();
-  const auto r = std::from_chars(text.data(), end, d);
-  if (!text.empty() && r.ec == std::errc() && r.ptr == end) return JsonValue(d);
-  return JsonValue(text);
+  long long i = 0;
+  // Integers first: "60" stays 60, not the 60.0 of a double.
+  if (const auto r = std::from_chars(text.data(), end, i);
+      !text.empty() && r.ec == std::errc() && r.ptr == end)
+    return i;
+  double d = 0;
+  if (const auto r = std::from_chars(text.data(), end, d);
+      !text.empty() && r.ec == std::errc() && r.ptr == end)
+    return d;
+  return text;
+}
+
+/// The value at a dotted path of object keys ("position_error_m.wls.p50"); nullptr when absent.
+const ordered_json* atPath(const ordered_json& j, const std::string& dotted) {
+  const ordered_json* v = &j;
+  std::size_t start = 0;
+  while (v) {
+    const std::size_t dot = dotted.find('.', start);
+    v = member(*v, dotted.substr(start, dot - start));  // the rest when there is no dot
+    if (dot == std::string::npos) break;
+    start = dot + 1;
+  }
+  return v;
+}
+
+/// A number of a summary as a sweep.csv cell; "" when absent, null or not a number.
+std::string numberCell(const ordered_json* v) {
+  return v && v->is_number() ? formatNumber(v->get<double>()) : "";
 }
 
 }  // namespace
@@ -102,18 +127,18 @@ MergeResult mergeSweep(const fs::path& dir_in, bool quiet) {
   std::vector<std::string> axis_keys;
   const fs::path list_file = dir / "jobs.json";
   if (fs::exists(list_file, ec)) {
-    const JsonValue root = JsonValue::readFile(list_file);
+    const ordered_json root = readJsonFile(list_file);
     readJobList(list_file);  // validates the format
-    if (const JsonValue* axes = root.get("axes"))
-      for (const JsonValue& a : axes->items())
-        if (const JsonValue* k = a.get("key")) axis_keys.push_back(k->string());
-    for (const JsonValue& j : root.get("jobs")->items()) {
+    if (const ordered_json* axes = member(root, "axes"); axes && axes->is_array())
+      for (const ordered_json& a : *axes)
+        if (member(a, "key")) axis_keys.push_back(memberText(a, "key"));
+    for (const ordered_json& j : root.at("jobs")) {
       Entry e;
-      e.id = j.get("id")->string();
-      if (const JsonValue* r = j.get("result_dir")) e.result_dir = r->string();
+      e.id = memberText(j, "id");
+      e.result_dir = memberText(j, "result_dir");
       if (e.result_dir.empty()) e.result_dir = dir / "jobs" / e.id;
-      if (const JsonValue* s = j.get("set"))
-        for (const auto& [k, v] : s->members()) e.sets[k] = v.string();
+      if (const ordered_json* s = member(j, "set"); s && s->is_object())
+        for (const auto& [k, v] : s->items()) e.sets[k] = v.is_string() ? v.get<std::string>() : "";
       entries.push_back(std::move(e));
     }
   } else if (fs::is_directory(dir / "jobs", ec)) {
@@ -138,15 +163,15 @@ MergeResult mergeSweep(const fs::path& dir_in, bool quiet) {
   struct Row {
     std::string status, message;
     std::map<std::string, std::string> config;
-    JsonValue summary;
+    ordered_json summary;
     double speed_kmh = NAN;
   };
   MergeResult result;
   std::vector<Row> rows;
   std::vector<std::string> estimators, orientation_estimators;
-  auto addEstimators = [](const JsonValue* section, std::vector<std::string>* out) {
-    if (!section) return;
-    for (const auto& [name, v] : section->members())
+  auto addEstimators = [](const ordered_json* section, std::vector<std::string>* out) {
+    if (!section || !section->is_object()) return;
+    for (const auto& [name, v] : section->items())
       if (std::find(out->begin(), out->end(), name) == out->end()) out->push_back(name);
   };
   for (const Entry& e : entries) {
@@ -164,28 +189,26 @@ MergeResult mergeSweep(const fs::path& dir_in, bool quiet) {
       row.message = "incomplete (files missing or cut short): rerun the sweep to run it again";
     } else if (fs::exists(summary_file, ec)) {
       try {
-        row.summary = JsonValue::readFile(summary_file);
+        row.summary = readJsonFile(summary_file);
       } catch (const std::exception& ex) {
         row.status = "failed";
         row.message = ex.what();
       }
       if (row.status.empty()) {
-        const JsonValue* end = row.summary.get("end");
-        const std::string how = end ? end->string() : "completed";
+        const std::string how =
+            member(row.summary, "end") ? memberText(row.summary, "end") : "completed";
         row.status = (how == "completed" || how == "ego_reached_road_end") ? "done" : "stopped";
-        if (const JsonValue* m = row.summary.get("end_message")) row.message = m->string();
+        row.message = memberText(row.summary, "end_message");
         row.speed_kmh = egoMeanSpeedKmh(e.result_dir / "ego.csv");
-        addEstimators(row.summary.get("position_error_m"), &estimators);
-        addEstimators(row.summary.get("orientation_error_deg"), &orientation_estimators);
+        addEstimators(member(row.summary, "position_error_m"), &estimators);
+        addEstimators(member(row.summary, "orientation_error_deg"), &orientation_estimators);
       }
     } else if (fs::exists(failureRecord(dir, e.id), ec)) {
       row.status = "failed";
       try {
-        const JsonValue r = JsonValue::readFile(failureRecord(dir, e.id));
-        const JsonValue* code = r.get("exit_code");
-        const JsonValue* msg = r.get("message");
-        row.message = "exit " + (code ? formatNumber(code->number()) : "?") + ": " +
-                      (msg ? msg->string() : "");
+        const ordered_json r = readJsonFile(failureRecord(dir, e.id));
+        const ordered_json* code = member(r, "exit_code");
+        row.message = "exit " + (code ? code->dump() : "?") + ": " + memberText(r, "message");
       } catch (const std::exception& ex) {
         row.message = ex.what();
       }
@@ -235,50 +258,42 @@ MergeResult mergeSweep(const fs::path& dir_in, bool quiet) {
   for (const std::string& c : metric_columns) csv << ',' << c;
   csv << ",message\n";
 
-  JsonValue sweep = JsonValue::object();
-  sweep.set("format", "cosim-sweep");
-  sweep.set("version", 1);
-  sweep.set("dir", dir.string());
-  JsonValue axes_json = JsonValue::array();
-  for (const std::string& k : axis_keys) axes_json.push(k);
-  sweep.set("axes", axes_json);
-  JsonValue counts = JsonValue::object();
-  counts.set("jobs", result.jobs);
-  counts.set("done", result.done);
-  counts.set("stopped", result.stopped);
-  counts.set("failed", result.failed);
-  counts.set("missing", result.missing);
-  sweep.set("counts", counts);
-  JsonValue& jobs_json = sweep.set("jobs", JsonValue::array());
+  ordered_json sweep;
+  sweep["format"] = "cosim-sweep";
+  sweep["version"] = 1;
+  sweep["dir"] = dir.string();
+  sweep["axes"] = axis_keys;
+  sweep["counts"] = {{"jobs", result.jobs},
+                     {"done", result.done},
+                     {"stopped", result.stopped},
+                     {"failed", result.failed},
+                     {"missing", result.missing}};
+  ordered_json jobs_json = ordered_json::array();
 
   for (std::size_t i = 0; i < rows.size(); ++i) {
     const Row& r = rows[i];
     csv << csvCell(entries[i].id) << ',' << r.status;
     for (const std::string& c : config_columns) csv << ',' << csvCell(r.config.at(c));
-    const JsonValue* end = r.summary.get("end");
-    const JsonValue* steps = r.summary.get("steps");
-    csv << ',' << (end ? end->string() : "") << ',' << (steps ? formatNumber(steps->number()) : "")
+    csv << ',' << memberText(r.summary, "end") << ',' << numberCell(member(r.summary, "steps"))
         << ',' << (std::isfinite(r.speed_kmh) ? formatNumber(r.speed_kmh) : "");
-    for (const std::string& c : metric_columns) {
-      const JsonValue* v = r.summary.at(c);
-      csv << ',' << (v && v->isNumber() ? formatNumber(v->number()) : "");
-    }
+    for (const std::string& c : metric_columns) csv << ',' << numberCell(atPath(r.summary, c));
     csv << ',' << csvCell(r.message) << '\n';
 
-    JsonValue j = JsonValue::object();
-    j.set("id", entries[i].id);
-    j.set("status", r.status);
-    j.set("result_dir", entries[i].result_dir.string());
-    JsonValue config = JsonValue::object();
-    for (const std::string& c : config_columns) config.set(c, configValue(r.config.at(c)));
-    j.set("config", config);
-    if (!r.message.empty()) j.set("message", r.message);
-    if (std::isfinite(r.speed_kmh)) j.set("ego_speed_mean_kmh", r.speed_kmh);
-    if (!r.summary.isNull()) j.set("summary", r.summary);
-    jobs_json.push(j);
+    ordered_json j;
+    j["id"] = entries[i].id;
+    j["status"] = r.status;
+    j["result_dir"] = entries[i].result_dir.string();
+    ordered_json config = ordered_json::object();
+    for (const std::string& c : config_columns) config[c] = configValue(r.config.at(c));
+    j["config"] = std::move(config);
+    if (!r.message.empty()) j["message"] = r.message;
+    if (std::isfinite(r.speed_kmh)) j["ego_speed_mean_kmh"] = r.speed_kmh;
+    if (!r.summary.is_null()) j["summary"] = r.summary;
+    jobs_json.push_back(std::move(j));
   }
+  sweep["jobs"] = std::move(jobs_json);
   writeFileAtomically(dir / "sweep.csv", csv.str());
-  writeFileAtomically(dir / "sweep.json", sweep.dump());
+  writeFileAtomically(dir / "sweep.json", jsonFileText(sweep));
 
   if (!quiet) {
     std::printf("cosim merge: %d jobs: %d done, %d stopped early, %d failed, %d missing -> %s\n",

@@ -21,13 +21,14 @@
 #include "cosim/config/CosimConfig.h"
 #include "cosim/config/ValueList.h"
 #include "cosim/jobs/Interrupt.h"
-#include "cosim/records/JsonValue.h"
+#include "cosim/records/OrderedJsonFile.h"
 #include "cosim/records/RunDirectory.h"
 
 namespace canyon::cosim {
 namespace {
 
 namespace fs = std::filesystem;
+using nlohmann::ordered_json;
 
 constexpr int kExitRunStopped = 3;  // `cosim run`: SUMO stopped the ego; the records are kept
 /// 128 + the signal that stopped the runner, as a shell reports a process killed by it.
@@ -73,35 +74,26 @@ struct PlannedJob {
   std::vector<std::pair<std::string, std::string>> sets;  ///< axis key, value
 };
 
-JsonValue jobListJson(const fs::path& dir, const fs::path& base_ini,
-                      const std::vector<SweepAxis>& axes, const std::vector<PlannedJob>& jobs) {
-  JsonValue root = JsonValue::object();
-  root.set("format", kJobListFormat);
-  root.set("version", kJobListVersion);
-  root.set("dir", dir.string());
-  root.set("base_config", base_ini.string());
-  JsonValue& ax = root.set("axes", JsonValue::array());
-  for (const SweepAxis& a : axes) {
-    JsonValue entry = JsonValue::object();
-    entry.set("key", a.key);
-    JsonValue values = JsonValue::array();
-    for (const std::string& v : a.values) values.push(v);
-    entry.set("values", values);
-    ax.push(entry);
-  }
-  JsonValue& list = root.set("jobs", JsonValue::array());
+ordered_json jobListJson(const fs::path& dir, const fs::path& base_ini,
+                         const std::vector<SweepAxis>& axes, const std::vector<PlannedJob>& jobs) {
+  ordered_json root;
+  root["format"] = kJobListFormat;
+  root["version"] = kJobListVersion;
+  root["dir"] = dir.string();
+  root["base_config"] = base_ini.string();
+  ordered_json axes_json = ordered_json::array();
+  for (const SweepAxis& a : axes) axes_json.push_back({{"key", a.key}, {"values", a.values}});
+  root["axes"] = std::move(axes_json);
+  ordered_json jobs_json = ordered_json::array();
   for (const PlannedJob& p : jobs) {
-    JsonValue j = JsonValue::object();
-    j.set("id", p.job.id);
-    j.set("result_dir", p.job.result_dir.string());
-    JsonValue sets = JsonValue::object();
-    for (const auto& [k, v] : p.sets) sets.set(k, v);
-    j.set("set", sets);
-    JsonValue args = JsonValue::array();
-    for (const std::string& a : p.job.args) args.push(a);
-    j.set("args", args);
-    list.push(j);
+    ordered_json sets = ordered_json::object();
+    for (const auto& [k, v] : p.sets) sets[k] = v;
+    jobs_json.push_back({{"id", p.job.id},
+                         {"result_dir", p.job.result_dir.string()},
+                         {"set", std::move(sets)},
+                         {"args", p.job.args}});
   }
+  root["jobs"] = std::move(jobs_json);
   return root;
 }
 
@@ -122,13 +114,13 @@ void recordOutcome(const fs::path& dir, const Job& job, const JobOutcome& o) {
     return;
   }
   fs::create_directories(record.parent_path(), ec);
-  JsonValue r = JsonValue::object();
-  r.set("id", job.id);
-  r.set("exit_code", o.exit_code);
-  r.set("message", o.message);
-  r.set("seconds", o.seconds);
-  r.set("log", (dir / "logs" / (job.id + ".err")).string());
-  writeFileAtomically(record, r.dump());
+  ordered_json r;
+  r["id"] = job.id;
+  r["exit_code"] = o.exit_code;
+  r["message"] = o.message;
+  r["seconds"] = o.seconds;
+  r["log"] = (dir / "logs" / (job.id + ".err")).string();
+  writeFileAtomically(record, jsonFileText(r));
 }
 
 }  // namespace
@@ -245,7 +237,7 @@ int runSweep(const SweepRequest& request) {
   fs::create_directories(dir / "jobs", ec);
   if (ec) throw std::runtime_error(dir.string() + ": cannot create: " + ec.message());
   if (!fs::exists(base_ini)) writeFileAtomically(base_ini, effective);
-  const std::string list_text = jobListJson(dir, base_ini, axes, planned).dump();
+  const std::string list_text = jsonFileText(jobListJson(dir, base_ini, axes, planned));
   writeFileAtomically(dir / "jobs.json", list_text);
 
   std::vector<Job> jobs;
@@ -288,36 +280,33 @@ int runSweep(const SweepRequest& request) {
 }
 
 JobList readJobList(const fs::path& file) {
-  const JsonValue root = JsonValue::readFile(file);
-  const JsonValue* format = root.get("format");
-  const JsonValue* version = root.get("version");
-  if (!format || format->string() != kJobListFormat)
+  const ordered_json root = readJsonFile(file);
+  if (memberText(root, "format") != kJobListFormat)
     throw std::runtime_error(file.string() + ": not a cosim job list (\"format\": \"" +
                              kJobListFormat + "\" expected)");
-  if (!version || version->number() != kJobListVersion)
+  const ordered_json* version = member(root, "version");
+  if (!version || !version->is_number() || version->get<double>() != kJobListVersion)
     throw std::runtime_error(file.string() + ": job list version " +
-                             (version ? formatNumber(version->number()) : "?") +
-                             " (this cosim reads version " + std::to_string(kJobListVersion) + ")");
+                             (version ? version->dump() : "?") + " (this cosim reads version " +
+                             std::to_string(kJobListVersion) + ")");
   JobList list;
-  if (const JsonValue* d = root.get("dir")) list.dir = d->string();
-  const JsonValue* jobs = root.get("jobs");
-  if (!jobs || !jobs->isArray()) throw std::runtime_error(file.string() + ": no \"jobs\" array");
-  for (std::size_t i = 0; i < jobs->items().size(); ++i) {
-    const JsonValue& j = jobs->items()[i];
+  list.dir = memberText(root, "dir");
+  const ordered_json* jobs = member(root, "jobs");
+  if (!jobs || !jobs->is_array()) throw std::runtime_error(file.string() + ": no \"jobs\" array");
+  for (std::size_t i = 0; i < jobs->size(); ++i) {
+    const ordered_json& j = (*jobs)[i];
     const std::string where = file.string() + ": jobs[" + std::to_string(i) + "]";
-    const JsonValue* id = j.get("id");
-    const JsonValue* args = j.get("args");
-    if (!id || !id->isString() || id->string().empty())
-      throw std::runtime_error(where + ": \"id\" missing");
-    if (!args || !args->isArray() || args->items().empty())
-      throw std::runtime_error(where + ": \"args\" missing");
+    const ordered_json* args = member(j, "args");
     Job job;
-    job.id = id->string();
-    for (const JsonValue& a : args->items()) {
-      if (!a.isString()) throw std::runtime_error(where + ": \"args\" must be strings");
-      job.args.push_back(a.string());
+    job.id = memberText(j, "id");
+    if (job.id.empty()) throw std::runtime_error(where + ": \"id\" missing");
+    if (!args || !args->is_array() || args->empty())
+      throw std::runtime_error(where + ": \"args\" missing");
+    for (const ordered_json& a : *args) {
+      if (!a.is_string()) throw std::runtime_error(where + ": \"args\" must be strings");
+      job.args.push_back(a.get<std::string>());
     }
-    if (const JsonValue* r = j.get("result_dir")) job.result_dir = r->string();
+    job.result_dir = memberText(j, "result_dir");
     list.jobs.push_back(std::move(job));
   }
   return list;

@@ -6,7 +6,6 @@
 #include <sstream>
 
 #include "cosim/config/ConfigSchema.h"
-#include "cosim/records/JsonValue.h"
 
 namespace canyon::cosim {
 
@@ -15,6 +14,12 @@ std::string trim(const std::string& s) {
   if (a == std::string::npos) return "";
   const std::size_t b = s.find_last_not_of(" \t");
   return s.substr(a, b - a + 1);
+}
+
+std::string formatNumber(double v) {
+  char buf[64];
+  const auto r = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, r.ptr);
 }
 
 std::vector<std::string> parseValues(const std::string& flag, const std::string& text,

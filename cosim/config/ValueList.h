@@ -14,6 +14,10 @@ enum class ValueKind { kReal, kInt, kUint, kText };
 std::vector<std::string> parseValues(const std::string& flag, const std::string& text,
                                      ValueKind kind);
 
+/// The shortest text that reads back as `v` ("0.2", "60", "1e-06"): the canonical form of a
+/// real value, in value lists and in sweep.csv.
+std::string formatNumber(double v);
+
 /// `s` without leading and trailing blanks and tabs.
 std::string trim(const std::string& s);
 

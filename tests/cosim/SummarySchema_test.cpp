@@ -6,12 +6,13 @@
 #include <string>
 #include <vector>
 
-#include "cosim/records/JsonValue.h"
+#include "cosim/records/OrderedJsonFile.h"
 #include "tests/cosim/JsonSchemaCheck.h"
 
 namespace canyon::cosim {
 namespace {
 
+using nlohmann::ordered_json;
 using testing::schemaErrors;
 
 const std::string kSchema = CANYON_SOURCE_DIR "/docs/summary.schema.json";
@@ -22,8 +23,8 @@ std::string joined(const std::vector<std::string>& v) {
   return out;
 }
 
-JsonValue parse(const std::string& text) {
-  return JsonValue::parse(text, "test");
+ordered_json parse(const std::string& text) {
+  return parseJson(text, "test");
 }
 
 // A summary with every key the run and the tracker write, ukf/vpchat/vochat included.
@@ -55,20 +56,21 @@ const char* kFull = R"({
 
 class SummarySchema : public ::testing::Test {
  protected:
-  JsonValue schema_ = JsonValue::readFile(kSchema);
+  ordered_json schema_ = readJsonFile(kSchema);
 };
 
 TEST_F(SummarySchema, IsADraft07Schema) {
-  ASSERT_TRUE(schema_.isObject());
-  EXPECT_EQ(schema_.get("$schema")->string(), "http://json-schema.org/draft-07/schema#");
+  ASSERT_TRUE(schema_.is_object());
+  EXPECT_EQ(memberText(schema_, "$schema"), "http://json-schema.org/draft-07/schema#");
   // Every top-level key is documented.
-  for (const auto& [key, sub] : schema_.get("properties")->members())
-    EXPECT_NE(sub.get("description"), nullptr) << key;
+  ASSERT_NE(member(schema_, "properties"), nullptr);
+  for (const auto& [key, sub] : schema_.at("properties").items())
+    EXPECT_NE(member(sub, "description"), nullptr) << key;
 }
 
 TEST_F(SummarySchema, CommittedRunAndImportSummariesAreValid) {
   for (const char* f : {"/results/default-run/summary.json", "/results/ds1-import/summary.json"}) {
-    const JsonValue summary = JsonValue::readFile(std::string(CANYON_SOURCE_DIR) + f);
+    const ordered_json summary = readJsonFile(std::string(CANYON_SOURCE_DIR) + f);
     const std::vector<std::string> errors = schemaErrors(schema_, summary);
     EXPECT_TRUE(errors.empty()) << f << ":\n" << joined(errors);
   }
@@ -78,7 +80,7 @@ TEST_F(SummarySchema, AcceptsEveryEstimatorAndTrackerOffSummaries) {
   EXPECT_TRUE(schemaErrors(schema_, parse(kFull)).empty())
       << joined(schemaErrors(schema_, parse(kFull)));
   // Tracker off: no estimator keys at all.
-  const JsonValue off = parse(R"({"steps": 10, "end": "ego_collided", "end_message": "x",
+  const ordered_json off = parse(R"({"steps": 10, "end": "ego_collided", "end_message": "x",
     "channel": {"los_blocked_fraction": {"front": 1, "back": 1, "right": 1, "left": 1,
                                          "all_arrays": 1},
                 "paths_per_step_median": {"front": 0, "back": 0, "right": 0, "left": 0}},
@@ -109,7 +111,7 @@ TEST_F(SummarySchema, RejectsUnknownKeysWrongTypesAndMissingKeys) {
     text.replace(at, c.from.size(), c.to);
     EXPECT_FALSE(schemaErrors(schema_, parse(text)).empty()) << c.what << " was accepted";
   }
-  const JsonValue no_steps = parse(R"({"channel": {}, "timing_ms_per_step": {"total": 1}})");
+  const ordered_json no_steps = parse(R"({"channel": {}, "timing_ms_per_step": {"total": 1}})");
   EXPECT_FALSE(schemaErrors(schema_, no_steps).empty());
 }
 

@@ -18,7 +18,7 @@
 #include <thread>
 #include <vector>
 
-#include "cosim/records/JsonValue.h"
+#include "cosim/records/OrderedJsonFile.h"
 #include "tests/cosim/JsonSchemaCheck.h"
 #include "tests/cosim/ScratchDirTest.h"
 
@@ -28,6 +28,7 @@ namespace canyon::cosim {
 namespace {
 
 namespace fs = std::filesystem;
+using nlohmann::ordered_json;
 
 /// The sweep's id of a value (SweepCommand: characters outside [A-Za-z0-9._-] become '-').
 std::string idSafeForTest(std::string s) {
@@ -54,11 +55,9 @@ std::string readFile(const fs::path& p) {
 
 /// docs/summary.schema.json's complaints about a fresh run's summary.json.
 std::string schemaProblems(const fs::path& summary) {
-  static const JsonValue schema =
-      JsonValue::readFile(CANYON_SOURCE_DIR "/docs/summary.schema.json");
+  static const ordered_json schema = readJsonFile(CANYON_SOURCE_DIR "/docs/summary.schema.json");
   std::string out;
-  for (const std::string& e : testing::schemaErrors(schema, JsonValue::readFile(summary)))
-    out += e + "\n";
+  for (const std::string& e : testing::schemaErrors(schema, readJsonFile(summary))) out += e + "\n";
   return out;
 }
 
@@ -158,18 +157,19 @@ TEST_F(SweepTest, LocalSweepAndJobListGiveIdenticalRecordsMergeAndReport) {
     ++rows;
   }
   EXPECT_EQ(rows, 4);
-  const JsonValue sweep = JsonValue::readFile(cluster / "sweep.json");
-  ASSERT_NE(sweep.at("counts.done"), nullptr);
-  EXPECT_EQ(sweep.at("counts.done")->number(), 4);
-  ASSERT_EQ(sweep.get("jobs")->items().size(), 4u);
-  const JsonValue& job2 = sweep.get("jobs")->items()[2];
-  EXPECT_EQ(job2.get("id")->string(), "d50_s1");
-  // Config keys contain dots: get() them, not at().
-  ASSERT_NE(job2.get("config"), nullptr);
-  ASSERT_NE(job2.get("config")->get("traffic.density_veh_per_km_per_lane"), nullptr);
-  EXPECT_EQ(job2.get("config")->get("traffic.density_veh_per_km_per_lane")->number(), 50);
-  ASSERT_NE(job2.at("summary.position_error_m.wls.p50"), nullptr);
-  EXPECT_GT(job2.at("summary.position_error_m.wls.p50")->number(), 0.0);
+  const ordered_json sweep = readJsonFile(cluster / "sweep.json");
+  EXPECT_EQ(sweep.value("/counts/done"_json_pointer, -1), 4);
+  ASSERT_EQ(sweep.value("jobs", ordered_json::array()).size(), 4u);
+  const ordered_json& job2 = sweep.at("jobs").at(2);
+  EXPECT_EQ(memberText(job2, "id"), "d50_s1");
+  // Config keys contain dots: one member each, not a path.
+  const ordered_json* config = member(job2, "config");
+  ASSERT_NE(config, nullptr);
+  const ordered_json* density = member(*config, "traffic.density_veh_per_km_per_lane");
+  ASSERT_NE(density, nullptr);
+  EXPECT_EQ(*density, 50);
+  EXPECT_TRUE(density->is_number_integer()) << "\"50\" is written 50, not 50.0";
+  EXPECT_GT(job2.value("/summary/position_error_m/wls/p50"_json_pointer, 0.0), 0.0);
 
   // report: on the sweep and on one run directory.
   ASSERT_EQ(cosim({"report", local.string()}, dir_ / "report.log"), 0)
@@ -279,12 +279,12 @@ TEST_F(SweepTest, FailingJobIsReportedAndTheOthersFinish) {
   EXPECT_NE(log.find("1 failed"), std::string::npos) << "counted apart from the done: " << log;
   EXPECT_TRUE(fs::exists(out / "jobs" / good_id / "summary.json"));
   EXPECT_FALSE(fs::exists(out / "jobs" / bad_id));
-  const JsonValue record = JsonValue::readFile(out / "failed" / (bad_id + ".json"));
-  EXPECT_EQ(record.get("exit_code")->number(), 1);
+  const ordered_json record = readJsonFile(out / "failed" / (bad_id + ".json"));
+  EXPECT_EQ(record.value("exit_code", -1), 1);
   EXPECT_TRUE(fs::exists(out / "logs" / (bad_id + ".err")));
-  const JsonValue sweep = JsonValue::readFile(out / "sweep.json");
-  EXPECT_EQ(sweep.at("counts.failed")->number(), 1);
-  EXPECT_EQ(sweep.at("counts.done")->number(), 1);
+  const ordered_json sweep = readJsonFile(out / "sweep.json");
+  EXPECT_EQ(sweep.value("/counts/failed"_json_pointer, -1), 1);
+  EXPECT_EQ(sweep.value("/counts/done"_json_pointer, -1), 1);
 }
 
 TEST_F(SweepTest, AnOutThatIsNotASweepIsRefused) {
@@ -345,9 +345,9 @@ TEST_F(SweepTest, TheEgoIsInsertedAtEveryLaneSpeedDensityAndStart) {
   ASSERT_EQ(cosim(args, dir_ / "sweep.log"), 0) << readFile(dir_ / "sweep.log");
   int cleared = 0, jobs = 0;
   for (const auto& e : fs::directory_iterator(out / "jobs")) {
-    const JsonValue s = JsonValue::readFile(e.path() / "summary.json");
-    ASSERT_NE(s.get("ego_insertion_cleared_vehicles"), nullptr) << e.path();
-    cleared += s.get("ego_insertion_cleared_vehicles")->number() > 0 ? 1 : 0;
+    const ordered_json s = readJsonFile(e.path() / "summary.json");
+    ASSERT_NE(member(s, "ego_insertion_cleared_vehicles"), nullptr) << e.path();
+    cleared += s.at("ego_insertion_cleared_vehicles").get<int>() > 0 ? 1 : 0;
     ++jobs;
   }
   EXPECT_EQ(jobs, 32);
