@@ -11,6 +11,7 @@
 #include <boost/program_options.hpp>
 
 #include "cosim/commands/DatasetCommand.h"
+#include "cosim/commands/EvaluateNetsCommand.h"
 #include "cosim/commands/ImportCommand.h"
 #include "cosim/commands/ReportCommand.h"
 #include "cosim/commands/RunCommand.h"

@@ -1,5 +1,3 @@
-// Over 600 lines, to be split once more: `cosim evaluate-nets` goes to its own file. The sample
-// building is in tracker/nets/TrainingSamples, the replay in cosim/loop/RecordReplay.
 #include "cosim/commands/TrainCommand.h"
 
 #include <unistd.h>
@@ -21,6 +19,7 @@
 
 #include <boost/program_options.hpp>
 
+#include "cosim/commands/NetsDataset.h"
 #include "cosim/config/ConfigSchema.h"
 #include "cosim/config/CosimConfig.h"
 #include "cosim/config/ResourcePaths.h"
@@ -51,60 +50,6 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kDeg = kPi / 180.0;
-
-double wrapPi(double a) {
-  return std::remainder(a, 2.0 * kPi);
-}
-
-std::vector<TrajectoryRecord> readDataset(const std::string& file) {
-  if (file.empty()) throw std::invalid_argument("--data FILE.h5 is required");
-  if (!fs::is_regular_file(file)) throw std::runtime_error("cannot open dataset '" + file + "'");
-  std::vector<TrajectoryRecord> records = readTrajectoryFile(file);
-  if (records.empty()) throw std::runtime_error("dataset '" + file + "' holds no trajectory");
-  return records;
-}
-
-// The trajectories of one split ("all": every one).
-std::vector<TrajectoryRecord> splitOf(std::vector<TrajectoryRecord> records,
-                                      const std::string& split, const std::string& file) {
-  if (split == "all") return records;
-  std::vector<TrajectoryRecord> out;
-  for (TrajectoryRecord& r : records)
-    if (r.split == split) out.push_back(std::move(r));
-  if (out.empty())
-    throw std::runtime_error("dataset '" + file + "' has no trajectory with split = " + split +
-                             " (a dataset of `cosim dataset` marks each trajectory train or test)");
-  return out;
-}
-
-void checkRecords(const std::vector<TrajectoryRecord>& records, const std::string& file) {
-  for (const TrajectoryRecord& r : records) {
-    if (r.num_paths < 1)
-      throw std::runtime_error("dataset '" + file + "', trajectory " + std::to_string(r.index) +
-                               ": no channel estimates (the tracker did not run; num_paths = " +
-                               std::to_string(r.num_paths) + ")");
-    if (r.num_paths != records.front().num_paths)
-      throw std::runtime_error("dataset '" + file + "': trajectories with N_est " +
-                               std::to_string(records.front().num_paths) + " and " +
-                               std::to_string(r.num_paths));
-  }
-}
-
-tracker::LocalizationGeometry geometryOf(const ChatInputsOptions& o) {
-  tracker::LocalizationGeometry g;
-  g.ego = o.ego;
-  g.bs = o.bs;
-  return g;
-}
-
-ChatInputsOptions inputsFor(const TrajectoryRecord& r) {
-  ChatInputsOptions o;
-  o.num_paths = r.num_paths;
-  const tracker::LocalizationGeometry g = geometryOfRecord(r);
-  o.ego = g.ego;
-  o.bs = g.bs;
-  return o;
-}
 
 void prepareOutput(const std::string& out_model, bool overwrite) {
   if (out_model.empty()) throw std::invalid_argument("--out MODEL is required");
@@ -199,17 +144,6 @@ void appendSamples(Dataset* into, const Dataset& from) {
   }
 }
 
-std::string percentileText(std::vector<double> v, const char* unit) {
-  if (v.empty()) return "no output";
-  std::sort(v.begin(), v.end());
-  char buf[120];
-  std::snprintf(buf, sizeof buf, "p50 %.3f, p80 %.3f, p95 %.3f %s (%zu steps)",
-                tracker::percentileOfSorted(v, 50), tracker::percentileOfSorted(v, 80),
-                tracker::percentileOfSorted(v, 95), unit, v.size());
-  return buf;
-}
-
-// Closed-loop errors of replays (own histories) on the trajectories they came from.
 void reportClosedLoop(const std::vector<TrajectoryRecord>& records,
                       const std::vector<std::vector<ReplayStep>>& replays, bool position,
                       const std::string& what, std::ostream& progress) {
@@ -220,7 +154,7 @@ void reportClosedLoop(const std::vector<TrajectoryRecord>& records,
       const ReplayStep& p = replays[k][i];
       if (position && p.vpchat_valid) e.push_back((p.vpchat_m - s.true_xy_m).norm());
       if (!position && p.vochat_valid)
-        e.push_back(std::abs(wrapPi(p.vochat_heading_rad - s.true_heading_rad)) / kDeg);
+        e.push_back(std::abs(radio::wrapToPi(p.vochat_heading_rad - s.true_heading_rad)) / kDeg);
     }
   }
   progress << what << ": " << percentileText(e, position ? "m" : "deg") << "\n";
@@ -378,164 +312,6 @@ void runTrain(const TrainRequest& r, std::ostream& progress) {
   finishTraining(r, rows, tracker::msSince(t0) / 1000.0, progress);
 }
 
-// ---- evaluate ---------------------------------------------------------------------------
-
-void runEvaluateNets(const EvaluateRequest& r, std::ostream& progress) {
-  if (r.vo_model.empty()) throw std::invalid_argument("--vo VO_MODEL is required");
-  if (r.out_dir.empty()) throw std::invalid_argument("--out DIR is required");
-  if (r.split != "test" && r.split != "train" && r.split != "all")
-    throw std::invalid_argument("--split is test, train or all, not '" + r.split + "'");
-  if (r.threads < 1) throw std::invalid_argument("--threads must be >= 1");
-  tracker::nets::setNetThreads(r.threads);
-  std::optional<OrientationNet> vo = OrientationNet::load(r.vo_model);
-  std::optional<PositionNet> vp;
-  if (!r.vp_model.empty()) vp = PositionNet::load(r.vp_model);
-  const std::vector<TrajectoryRecord> records =
-      splitOf(readDataset(r.data_file), r.split, r.data_file);
-  checkRecords(records, r.data_file);
-  const ChatInputsOptions inputs = inputsFor(records.front());
-  ChatTracker chat(std::move(vo), std::move(vp), geometryOf(inputs));
-  if (chat.numPaths() != inputs.num_paths)
-    throw std::runtime_error("the models take N_est = " + std::to_string(chat.numPaths()) +
-                             ", the dataset has " + std::to_string(inputs.num_paths));
-  const double prior = r.prior_heading_deg * kDeg;
-
-  RunDirectory out(r.out_dir);
-  std::ofstream csv(out.file("steps.csv"));
-  csv << "trajectory,step,time_s,true_x_m,true_y_m,true_heading_deg,selected_array,"
-         "vochat_valid,vochat_heading_deg,orientation_error_deg,prior_orientation_error_deg,"
-         "ekf_orientation_error_deg,wls_vochat_err_m,"
-         "wls_true_err_m,wls_none_err_m,ekf_err_m,vpchat_err_m,vpchat_or_ekf_err_m,ukf_err_m,nets_"
-         "ms,wls_position_dop\n";
-  csv << std::setprecision(9);
-  std::vector<double> orient, orient_prior, orient_ekf, wls_vo, wls_true, wls_none, ekf, vpc,
-      vpc_ekf, ukf, nets_ms;
-  int steps = 0;
-  const auto err = [](bool ok, const Eigen::Vector2d& est, const Eigen::Vector2d& truth) {
-    return ok ? (est - truth).norm() : std::numeric_limits<double>::quiet_NaN();
-  };
-  const auto cell = [](double v) {
-    std::ostringstream os;
-    if (std::isfinite(v)) os << std::setprecision(9) << v;
-    return os.str();
-  };
-  for (const TrajectoryRecord& rec : records) {
-    const std::vector<ReplayStep> replay = replayTrajectory(rec, chat, prior);
-    // Evaluation-only references (truth is read here, by the harness, never by the tracker).
-    const tracker::LocalizationGeometry geometry = geometryOfRecord(rec);
-    tracker::SingleShotLocalizer with_true(geometry), with_none(geometry);
-    for (std::size_t i = 0; i < rec.steps.size(); ++i) {
-      const TrajectoryStep& s = rec.steps[i];
-      const ReplayStep& p = replay[i];
-      const std::vector<tracker::LocalizationPath> paths =
-          tracker::nets::localizationPathsFromStep(chatStepFromRecord(s));
-      const tracker::WlsFix ft =
-          with_true
-              .step(s.time_s, paths,
-                    tracker::OrientationInput::trueOrientationForEvaluation(s.true_heading_rad))
-              .fix;
-      const tracker::WlsFix fn =
-          with_none.step(s.time_s, paths, tracker::OrientationInput::none(prior)).fix;
-      const double e_or = p.vochat_valid
-                              ? std::abs(wrapPi(p.vochat_heading_rad - s.true_heading_rad)) / kDeg
-                              : std::numeric_limits<double>::quiet_NaN();
-      // Baselines on the same steps as VO-ChAT: the road direction, the EKF's heading.
-      const double e_prior = p.vochat_valid ? std::abs(wrapPi(prior - s.true_heading_rad)) / kDeg
-                                            : std::numeric_limits<double>::quiet_NaN();
-      const double e_ekf_heading =
-          p.vochat_valid && p.ekf_valid
-              ? std::abs(wrapPi(p.ekf_heading_rad - s.true_heading_rad)) / kDeg
-              : std::numeric_limits<double>::quiet_NaN();
-      const double e_wls = err(p.wls_ok, p.wls_m, s.true_xy_m);
-      const double e_true = err(ft.ok(), ft.position_m, s.true_xy_m);
-      const double e_none = err(fn.ok(), fn.position_m, s.true_xy_m);
-      const double e_ekf = err(p.ekf_valid, p.ekf_m, s.true_xy_m);
-      const double e_vp = err(p.vpchat_valid, p.vpchat_m, s.true_xy_m);
-      // What the loop outputs: VP-ChAT where it ran, the EKF elsewhere.
-      const double e_vp_ekf = p.vpchat_valid ? e_vp : e_ekf;
-      const double e_ukf = err(s.ukf.valid, s.ukf.xy_m, s.true_xy_m);
-      const auto keep = [](std::vector<double>* v, double x) {
-        if (std::isfinite(x)) v->push_back(x);
-      };
-      keep(&orient, e_or);
-      keep(&orient_prior, e_prior);
-      keep(&orient_ekf, e_ekf_heading);
-      keep(&wls_vo, e_wls);
-      keep(&wls_true, e_true);
-      keep(&wls_none, e_none);
-      keep(&ekf, e_ekf);
-      keep(&vpc, e_vp);
-      keep(&vpc_ekf, e_vp_ekf);
-      keep(&ukf, e_ukf);
-      nets_ms.push_back(p.nets_ms);
-      ++steps;
-      csv << rec.index << ',' << s.step << ',' << s.time_s << ',' << s.true_xy_m.x() << ','
-          << s.true_xy_m.y() << ',' << s.true_heading_rad / kDeg << ',' << s.selected_array << ','
-          << (p.vochat_valid ? 1 : 0) << ','
-          << cell(p.vochat_valid ? p.vochat_heading_rad / kDeg : NAN) << ',' << cell(e_or) << ','
-          << cell(e_prior) << ',' << cell(e_ekf_heading) << ',' << cell(e_wls) << ','
-          << cell(e_true) << ',' << cell(e_none) << ',' << cell(e_ekf) << ',' << cell(e_vp) << ','
-          << cell(e_vp_ekf) << ',' << cell(e_ukf) << ',' << cell(p.nets_ms) << ','
-          << cell(p.wls_ok ? p.wls_position_dop : NAN) << '\n';
-    }
-    progress << "trajectory " << rec.index << ": " << rec.steps.size() << " steps\n";
-  }
-  csv.close();
-  if (!csv) throw std::runtime_error("cannot write " + out.file("steps.csv").string());
-
-  nlohmann::ordered_json summary;
-  summary["data"] = r.data_file;
-  summary["vochat_model"] = r.vo_model;
-  summary["vpchat_model"] = r.vp_model;
-  summary["split"] = r.split;
-  summary["trajectories"] = static_cast<int>(records.size());
-  summary["steps"] = steps;
-  const auto stat = [&](const std::string& group, const std::string& name,
-                        const std::vector<double>& v) {
-    if (v.empty()) return;
-    nlohmann::ordered_json& j = summary[group][name];
-    j = percentileSummary(v);
-    j["steps"] = static_cast<int>(v.size());
-  };
-  stat("orientation_error_deg", "vochat", orient);
-  stat("orientation_error_deg", "road_direction_prior", orient_prior);
-  stat("orientation_error_deg", "ekf", orient_ekf);
-  stat("position_error_m", "wls_vochat", wls_vo);
-  stat("position_error_m", "wls_true_orientation", wls_true);
-  stat("position_error_m", "wls_no_orientation", wls_none);
-  stat("position_error_m", "ekf", ekf);
-  stat("position_error_m", "vpchat", vpc);
-  stat("position_error_m", "vpchat_else_ekf", vpc_ekf);
-  stat("position_error_m", "ukf_dataset_run", ukf);
-  stat("timing_ms_per_step", "nets", nets_ms);
-  writeFileAtomically(out.file("summary.json"), summaryFileText(summary) + "\n");
-  out.commit();
-
-  const auto line = [&](const char* name, const std::vector<double>& v) {
-    if (v.empty()) return;
-    std::vector<double> s = v;
-    std::sort(s.begin(), s.end());
-    char buf[200];
-    std::snprintf(buf, sizeof buf, "%-24s %6.3f %6.3f %6.3f  (%zu steps)\n", name,
-                  tracker::percentileOfSorted(s, 50), tracker::percentileOfSorted(s, 80),
-                  tracker::percentileOfSorted(s, 95), s.size());
-    progress << buf;
-  };
-  progress << "                          p50    p80    p95\n";
-  line("orientation VO-ChAT [deg]", orient);
-  line("orientation road dir. [deg]", orient_prior);
-  line("orientation EKF [deg]", orient_ekf);
-  line("WLS, VO-ChAT heading [m]", wls_vo);
-  line("WLS, true heading [m]", wls_true);
-  line("WLS, no compensation [m]", wls_none);
-  line("EKF [m]", ekf);
-  line("VP-ChAT [m]", vpc);
-  line("VP-ChAT, else EKF [m]", vpc_ekf);
-  line("UKF (dataset run) [m]", ukf);
-  line("nets per step [ms]", nets_ms);
-  progress << "wrote " << r.out_dir << "/steps.csv and summary.json\n";
-}
-
 // ---- command line -----------------------------------------------------------------------
 
 int trainMain(int argc, char** argv) {
@@ -592,34 +368,6 @@ int trainMain(int argc, char** argv) {
   r.plot = vm.count("no-plot") == 0;
   if (r.kind.empty()) throw po::error("the network to train is missing: cosim train vo|vp");
   runTrain(r, std::cout);
-  return 0;
-}
-
-int evaluateNetsMain(int argc, char** argv) {
-  EvaluateRequest r;
-  po::options_description desc("cosim evaluate-nets");
-  desc.add_options()("help,h", "show this help")("data", po::value<std::string>(&r.data_file),
-                                                 "dataset of `cosim dataset` (HDF5)")(
-      "vo", po::value<std::string>(&r.vo_model), "VO-ChAT model")(
-      "vp", po::value<std::string>(&r.vp_model), "VP-ChAT model (optional)")(
-      "out", po::value<std::string>(&r.out_dir), "output directory (steps.csv, summary.json)")(
-      "split", po::value<std::string>(&r.split)->default_value("test"),
-      "trajectories: test, train or all")(
-      "prior-heading-deg", po::value<double>(&r.prior_heading_deg)->default_value(0.0),
-      "heading before VO-ChAT's first output (the road direction)")(
-      "threads", po::value<int>(&r.threads)->default_value(1), "torch threads");
-  po::variables_map vm;
-  po::store(po::command_line_parser(argc, argv).options(desc).run(), vm);
-  if (vm.count("help")) {
-    std::cout << "usage: cosim evaluate-nets --data FILE.h5 --vo VO_MODEL [--vp VP_MODEL] --out "
-                 "DIR\n\n"
-              << desc
-              << "\nReplays the trajectories' stored F-MOMP estimates through VO-ChAT -> WLS -> "
-                 "VP-ChAT as the loop runs them;\nscripts/plot_nets_eval.py DIR plots the CDFs.\n";
-    return 0;
-  }
-  po::notify(vm);
-  runEvaluateNets(r, std::cout);
   return 0;
 }
 

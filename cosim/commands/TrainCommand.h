@@ -59,24 +59,7 @@ struct TrainRequest {
 /// request values.
 void runTrain(const TrainRequest& request, std::ostream& progress);
 
-struct EvaluateRequest {
-  std::string data_file;
-  std::string vo_model;            ///< required
-  std::string vp_model;            ///< optional: without it VP-ChAT is not evaluated
-  std::string out_dir;             ///< written: steps.csv, summary.json (created)
-  double prior_heading_deg = 0.0;  ///< as TrainRequest
-  std::string split = "test";      ///< trajectories evaluated ("test", "train" or "all")
-  int threads = 1;                 ///< torch threads for inference, >= 1
-};
-
-/// Replays the test trajectories: per step VO-ChAT (own history) -> WLS -> VP-ChAT (own
-/// history), exactly as ChatTracker runs in the loop, plus WLS with the true / no orientation,
-/// the EKF on the VO-ChAT fixes and the dataset run's UKF. Writes DIR/steps.csv and
-/// DIR/summary.json and prints a table.
-void runEvaluateNets(const EvaluateRequest& request, std::ostream& progress);
-
-/// Command-line entries for main.cpp (parse, --help, run); return the exit code.
+/// The command-line entry for main.cpp (parse, --help, run); returns the exit code.
 int trainMain(int argc, char** argv);
-int evaluateNetsMain(int argc, char** argv);
 
 }  // namespace canyon::cosim
