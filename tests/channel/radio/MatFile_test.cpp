@@ -166,5 +166,22 @@ TEST(MatFileTest, TruncatedOrCorruptFilesNameTheFile) {
   std::filesystem::remove_all(dir);
 }
 
+// The reason MatFile.h gives for not using libmatio: this one-byte change of the compressed data
+// still inflates, to a Num_inters whose (754, 12) and (760, 12) are 2 and 3 instead of 1 and 2
+// (what matio 1.5.23 returns, silently); only zlib's Adler-32 at the end of the stream sees it.
+TEST(MatFileTest, ACorruptCompressedElementIsAnErrorNotOtherNumbers) {
+  const std::string dir = tempDir("adler");
+  std::vector<char> bytes = readBytes(kDataDir + "/Num_inters.mat");
+  ASSERT_EQ(bytes.size(), 1688U);
+  ASSERT_EQ(static_cast<unsigned char>(bytes[1679]), 0x1aU);
+  bytes[1679] = 0x32;
+  const std::string path = dir + "/Num_inters.mat";
+  writeBytes(path, bytes);
+  const std::string e = errorOf(path);
+  EXPECT_NE(e.find(path), std::string::npos) << e;
+  EXPECT_NE(e.find("incorrect data check"), std::string::npos) << e;
+  std::filesystem::remove_all(dir);
+}
+
 }  // namespace
 }  // namespace canyon::channel
