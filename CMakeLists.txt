@@ -45,6 +45,7 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(OpenMP REQUIRED COMPONENTS CXX)
 find_package(Boost 1.74 REQUIRED COMPONENTS program_options)
 find_package(tinyxml2 REQUIRED)
+find_package(NLopt REQUIRED)  # Debian libnlopt-dev: the driver calibration's optimiser
 find_package(ZLIB REQUIRED)
 find_package(HDF5 REQUIRED COMPONENTS CXX)
 # nlohmann_json (header-only): summary.json, job lists and sweep.json, in cosim/ only.

@@ -7,8 +7,9 @@ canyon_module_library(canyon_cosim NO_INSTALL
          Boost::program_options nlohmann_json::nlohmann_json
          ${SUMO_LIBSUMO} ${SUMO_LIBTRACI} Threads::Threads)
 target_include_directories(canyon_cosim SYSTEM PUBLIC ${SUMO_INCLUDE_DIR})
-# HDF5 (trajectory files) stays inside TrajectoryFile.cpp; tinyxml2 reads lane shapes of a net.
-target_link_libraries(canyon_cosim PRIVATE HDF5::HDF5 tinyxml2::tinyxml2)
+# HDF5 (trajectory files) stays inside TrajectoryFile.cpp; tinyxml2 reads lane shapes of a net;
+# NLopt minimises the driver calibration's mismatch (calibration/DriverFit.cpp).
+target_link_libraries(canyon_cosim PRIVATE HDF5::HDF5 tinyxml2::tinyxml2 NLopt::nlopt)
 target_compile_definitions(canyon_cosim PUBLIC CANYON_SOURCE_DIR="${CANYON_SOURCE_DIR}"
                                               CANYON_PYTHON="${canyon_python_default}")
 

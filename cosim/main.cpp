@@ -10,6 +10,7 @@
 #include <Eigen/Core>
 #include <boost/program_options.hpp>
 
+#include "cosim/commands/CalibrateDriverCommand.h"
 #include "cosim/commands/DatasetCommand.h"
 #include "cosim/commands/EvaluateNetsCommand.h"
 #include "cosim/commands/ImportCommand.h"
@@ -44,6 +45,7 @@ const char* kUsage =
     "  report  DIR/report.md with tables and plots of a sweep or a run directory\n"
     "  train   train VO-ChAT / VP-ChAT on a dataset (`cosim train vo|vp --data F.h5 --out M`)\n"
     "  evaluate-nets  the trained nets on a dataset's test trajectories vs WLS / EKF / UKF\n"
+    "  calibrate-driver  fit the driver model's noise to recorded trajectories\n"
     "\n"
     "`cosim <command> --help` lists the command's options.\n";
 
@@ -324,6 +326,7 @@ int main(int argc, char** argv) {
     if (command == "report") return reportCmd(argc - 1, argv + 1);
     if (command == "train") return trainMain(argc - 1, argv + 1);
     if (command == "evaluate-nets") return evaluateNetsMain(argc - 1, argv + 1);
+    if (command == "calibrate-driver") return calibrateDriverMain(argc - 1, argv + 1);
     std::cerr << "cosim: unknown command '" << command << "'\n\n" << kUsage;
     return kExitUsage;
   } catch (const Interrupted& e) {

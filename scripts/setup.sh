@@ -14,6 +14,7 @@ PACKAGES=(
   xvfb                               # tests: the sumo-gui live view on a virtual display
   libhdf5-dev                        # datasets and records (C++ API)
   nlohmann-json3-dev                 # summary.json, sweep job lists and sweep.json
+  libnlopt-dev                       # cosim calibrate-driver: the fit's optimiser
   libtorch-dev libopenblas0-openmp   # VO-ChAT / VP-ChAT (OpenBLAS: ~12x faster than reference BLAS)
   python3 python3-matplotlib python3-h5py  # plots
 )

@@ -166,6 +166,17 @@ ConfigSchema makeConfigSchema(CosimConfig* c) {
   s.addDouble("ego.accel_mps2", &c->ego.accel_mps2, "ego max acceleration [m/s^2]", R{0.1, 10});
   s.addDouble("ego.decel_mps2", &c->ego.decel_mps2, "ego max braking [m/s^2]", R{0.1, 15});
 
+  {
+    std::vector<std::string> names;
+    for (const DriverProfile& p : driverProfiles()) names.push_back(p.name);
+    s.addChoice("driver.profile", &c->driver_profile,
+                "the driver's defaults: paper (fitted to the authors' trajectories) or smooth "
+                "(docs/driver_model.md); the keys below set in a file win",
+                names);
+  }
+  s.addDouble("driver.preroll_s", &c->driver_preroll_s,
+              "time the ego has driven before step 0, so it starts in its stationary wander [s]",
+              R{0, 60});
   s.addDouble("driver.lookahead_s", &c->driver.lookahead_s, "T_la look-ahead time [s]", R{1e-3, 5});
   s.addDouble("driver.gain_Ke", &c->driver.gain_Ke, "K_e driver gain", R{1e-6, 10});
   s.addDouble("driver.lead_Te_s", &c->driver.lead_Te_s, "T_e lead time [s]", R{0, 2});
@@ -271,6 +282,14 @@ CosimConfig loadCosimConfig(const std::string& ini_file, const std::vector<std::
                             std::string* effective_ini) {
   CosimConfig config;
   ConfigSchema schema = makeConfigSchema(&config);
+  schema.load(ini_file, overrides);
+  // The profile gives the driver's defaults; what the file and --set give wins: load again
+  // onto the profile's values.
+  const DriverProfile& profile = driverProfile(config.driver_profile);
+  config = CosimConfig{};
+  config.driver_profile = profile.name;
+  config.driver = withProfile(config.driver, profile);
+  config.driver_preroll_s = profile.preroll_s;
   schema.load(ini_file, overrides);
   // One carrier and one seed for the whole run.
   config.raytrace.carrier_hz = config.radio.carrier_hz;

@@ -7,6 +7,7 @@
 #include "channel/radio/ArrayLayout.h"
 #include "channel/radio/RadioOptions.h"
 #include "cosim/config/ConfigSchema.h"
+#include "cosim/config/DriverProfile.h"
 #include "cosim/loop/OdometrySynthesizer.h"
 #include "cosim/sumo/TrafficOptions.h"
 #include "driver_model/LookaheadDriver.h"
@@ -42,7 +43,11 @@ struct CosimConfig {
   SumoOptions sumo;
   TrafficOptions traffic;
   EgoOptions ego;
-  driver::LookaheadDriverOptions driver;
+  /// driver.profile: which DriverProfile gave the driver's defaults (the keys of [driver] set
+  /// in the file win), and driver.preroll_s.
+  std::string driver_profile = "paper";
+  driver::LookaheadDriverOptions driver = withProfile({}, driverProfile("paper"));
+  double driver_preroll_s = driverProfile("paper").preroll_s;
   radio::BsArray bs;
   radio::EgoArrayLayout ego_arrays;
   channel::ImageMethodTracerOptions raytrace;
@@ -57,7 +62,8 @@ struct CosimConfig {
 /// The schema binding every key to its field of `config` (which must outlive the schema).
 ConfigSchema makeConfigSchema(CosimConfig* config);
 
-/// Loads `ini_file` with `overrides` onto the defaults and validates. Throws ConfigError.
+/// Loads `ini_file` with `overrides` onto the defaults of the driver.profile they name (the
+/// default profile when none) and validates. Throws ConfigError.
 CosimConfig loadCosimConfig(const std::string& ini_file, const std::vector<std::string>& overrides,
                             std::string* effective_ini = nullptr);
 

@@ -6,8 +6,8 @@
 #include <stdexcept>
 
 #include "cosim/config/SeedSequence.h"
-#include "tracker/Stopwatch.h"
 #include "cosim/sumo/SumoFrame.h"
+#include "tracker/Stopwatch.h"
 
 namespace canyon::cosim {
 namespace {
@@ -121,10 +121,18 @@ void CoSimulation::start() {
   for (const TrafficVehicle& v : all_)
     if (v.id == kEgoId) ego_speed_mps_ = v.speed_mps;
 
+  // With a pre-roll the driver has been driving for driver.preroll_s at the desired speed: it
+  // starts that far upstream (the lane extends straight before its start) and arrives near s0
+  // in its stationary wander, a few centimetres short of s0 along the lane.
+  const double dt_s = config_.run.dt_s, preroll_speed_mps = e.speed_kmh / 3.6;
+  const int preroll_steps = static_cast<int>(std::lround(config_.driver_preroll_s / dt_s));
+  const double s_driver = s0 - preroll_speed_mps * dt_s * preroll_steps;
   driver::VehiclePose2 pose;
-  pose.position_m = ego_lane_->pointAt(s0);
-  pose.heading_rad = ego_lane_->headingAt(s0);
+  pose.position_m = ego_lane_->pointAt(s_driver);
+  pose.heading_rad = ego_lane_->headingAt(s_driver);
   driver_.emplace(config_.driver, *ego_lane_, streamSeed(config_.run.seed, kDriverStream), pose);
+  for (int i = 0; i < preroll_steps; ++i) driver_->step(preroll_speed_mps, dt_s);
+  pose = driver_->pose();
   // Put SUMO's ego exactly on the driver's pose before step 0 is read.
   backend_->moveVehicle(kEgoId, pose.position_m, pose.heading_rad, e.length_m, ego_speed_mps_);
   backend_->step();

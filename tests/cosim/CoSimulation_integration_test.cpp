@@ -76,6 +76,28 @@ TEST(CoSimulation, SameSeedSameRunDifferentSeedDifferentDriver) {
   EXPECT_TRUE(differs);
 }
 
+// The paper profile's pre-roll: the ego arrives at ego.start_x_m (to a few centimetres) already
+// wandering, as a car that has been driving; without it the ego starts on the centreline.
+TEST(CoSimulation, PrerollStartsTheEgoInItsWanderNearTheStart) {
+  CosimConfig config = loadCosimConfig(kDefaultIni, {"run.duration_s=0.05"});
+  ASSERT_GT(config.driver_preroll_s, 0.0);
+  double heading_dev_deg = 0.0;
+  const int seeds = 6;
+  for (int seed = 1; seed <= seeds; ++seed) {
+    config.run.seed = static_cast<std::uint64_t>(seed);
+    const EgoStepState first = runEgo(config).front();
+    EXPECT_NEAR(first.pose.position_m.x(), config.ego.start_x_m, 0.05) << "seed " << seed;
+    EXPECT_LT(std::abs(first.lateral_offset_m), 1.0) << "seed " << seed;
+    heading_dev_deg += std::abs(first.heading_deviation_rad) * 180.0 / M_PI / seeds;
+  }
+  // The stationary |heading deviation| of the paper profile is ~0.7 deg typical.
+  EXPECT_GT(heading_dev_deg, 0.2);
+  config.driver_preroll_s = 0.0;
+  const EgoStepState cold = runEgo(config).front();
+  EXPECT_NEAR(cold.lateral_offset_m, 0.0, 1e-9);
+  EXPECT_NEAR(cold.heading_deviation_rad, 0.0, 1e-12);
+}
+
 TEST(CoSimulation, MalformedNetworkFailsNamingTheFile) {
   const std::filesystem::path bad = std::filesystem::temp_directory_path() / "canyon_bad.net.xml";
   std::ofstream(bad) << "<net><edge id=\"main\"><lane id=\"main_0\" shape=\"oops\"";

@@ -84,5 +84,37 @@ TEST(CosimConfig, CrossFieldChecks) {
             std::string::npos);
 }
 
+// driver.profile gives the driver's defaults; a key set in the file or with --set wins.
+TEST(CosimConfig, DriverProfileGivesTheDefaultsAndExplicitKeysWin) {
+  const CosimConfig paper = loadCosimConfig(kDefaultIni, {});
+  EXPECT_EQ(paper.driver_profile, "paper");
+  EXPECT_EQ(paper.driver.control_noise_sd, driverProfile("paper").control_noise_sd);
+  EXPECT_EQ(paper.driver_preroll_s, driverProfile("paper").preroll_s);
+  const CosimConfig smooth = loadCosimConfig(kDefaultIni, {"driver.profile=smooth"});
+  EXPECT_EQ(smooth.driver.control_noise_sd, 0.04);
+  EXPECT_EQ(smooth.driver.control_noise_corr_time_s, 0.5);
+  EXPECT_EQ(smooth.driver.neuromuscular_lag_s, 0.1);
+  EXPECT_EQ(smooth.driver_preroll_s, 0.0);
+  // Order does not matter: the key wins over the profile either way.
+  for (const std::vector<std::string>& sets :
+       {std::vector<std::string>{"driver.profile=smooth", "driver.control_noise_sd=0.2"},
+        std::vector<std::string>{"driver.control_noise_sd=0.2", "driver.profile=smooth"}}) {
+    const CosimConfig c = loadCosimConfig(kDefaultIni, sets);
+    EXPECT_EQ(c.driver.control_noise_sd, 0.2);
+    EXPECT_EQ(c.driver.neuromuscular_lag_s, 0.1);
+  }
+  // The effective configuration reads back to the same driver.
+  std::string effective;
+  loadCosimConfig(kDefaultIni, {"driver.profile=smooth"}, &effective);
+  const CosimConfig again =
+      loadCosimConfig(writeIni("canyon_profile_effective.ini", effective), {});
+  EXPECT_EQ(again.driver.control_noise_sd, 0.04);
+  EXPECT_EQ(again.driver_profile, "smooth");
+  const std::string err = errorOf(kDefaultIni, {"driver.profile=wild"});
+  EXPECT_NE(err.find("driver.profile"), std::string::npos) << err;
+  EXPECT_NE(err.find("paper"), std::string::npos) << err;
+  EXPECT_NE(err.find("smooth"), std::string::npos) << err;
+}
+
 }  // namespace
 }  // namespace canyon::cosim

@@ -14,6 +14,7 @@
 
 #include "cosim/commands/DatasetCommand.h"
 #include "cosim/records/TrajectoryFile.h"
+#include "tests/cosim/TextFile.h"
 
 namespace canyon::cosim {
 namespace {
@@ -29,12 +30,7 @@ fs::path tempDir(const std::string& name) {
   return d;
 }
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using canyon::cosim::testing::slurp;
 
 /// Rows of a CSV file (header skipped), split at commas.
 std::vector<std::vector<std::string>> csvRows(const fs::path& p) {
@@ -91,7 +87,8 @@ TEST(CosimDataset, TwoTrajectoriesIntoOneFileMatchingTheirRuns) {
     EXPECT_EQ(r.end, "completed");
     EXPECT_EQ(r.num_paths, 5);
     ASSERT_EQ(r.steps.size(), static_cast<std::size_t>(kSteps));
-    EXPECT_NEAR(r.steps.front().true_xy_m.x(), r.start_x_m, 1e-6);
+    // The paper profile's pre-roll arrives a few centimetres short of the start (CoSimulation).
+    EXPECT_NEAR(r.steps.front().true_xy_m.x(), r.start_x_m, 0.05);
     int detected = 0;
     for (const TrajectoryStep& s : r.steps) {
       for (int a = 0; a < radio::kNumEgoArrays; ++a) {

@@ -6,18 +6,14 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include "tests/cosim/TextFile.h"
 
 namespace {
 
 const std::string kDs1 = CANYON_DATA_DIR "/authors_raytrace/ds1";
 const std::string kIni = CANYON_SOURCE_DIR "/scenarios/urban_canyon/default.ini";
 
-std::string slurp(const std::filesystem::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using canyon::cosim::testing::slurp;
 
 int countLines(const std::filesystem::path& p) {
   std::ifstream in(p);
@@ -39,7 +35,8 @@ TEST(CosimImport, ReplaysDs1ThroughTheRadioWithTheDefaultScenario) {
   EXPECT_EQ(countLines(out / "paths.csv"), 1 + 190 * 4 * 12);
   const std::string summary = slurp(out / "summary.json");
   EXPECT_NE(summary.find("\"steps\": 190"), std::string::npos) << summary;
-  // data/authors_raytrace/README.md: LOS always reaches the right array (index 2) and never the left one.
+  // data/authors_raytrace/README.md: LOS always reaches the right array (index 2) and never the
+  // left one.
   EXPECT_NE(summary.find("\"right\": 0,"), std::string::npos) << summary;
   EXPECT_NE(summary.find("\"left\": 1,"), std::string::npos) << summary;
 }

@@ -13,6 +13,7 @@
 #include "cosim/loop/RecordReplay.h"
 #include "cosim/records/TrajectoryFile.h"
 #include "tests/cosim/ScratchDirTest.h"
+#include "tests/cosim/TextFile.h"
 
 namespace canyon::cosim {
 namespace {
@@ -20,12 +21,7 @@ namespace {
 const std::string kIni = CANYON_SOURCE_DIR "/scenarios/urban_canyon/default.ini";
 const std::string kDs1 = CANYON_DATA_DIR "/authors_raytrace/ds1";
 
-std::string slurp(const std::filesystem::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using canyon::cosim::testing::slurp;
 
 class RecordReplay : public testing::ScratchDirTest {
  protected:

@@ -19,6 +19,7 @@
 
 #include "cosim/jobs/Subprocess.h"
 #include "tests/cosim/ScratchDirTest.h"
+#include "tests/cosim/TextFile.h"
 
 namespace {
 namespace fs = std::filesystem;
@@ -28,12 +29,7 @@ const std::string kIni = CANYON_SOURCE_DIR "/scenarios/urban_canyon/default.ini"
 // A short closed loop: 30 steps of the default scenario.
 const std::string kShort = " --set run.duration_s=0.3";
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using canyon::cosim::testing::slurp;
 
 /// Runs `cmd` through sh with stdout and stderr to files; returns the exit status.
 struct Ran {

@@ -17,6 +17,7 @@
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include "tests/cosim/TextFile.h"
 
 namespace canyon::cosim {
 namespace {
@@ -164,10 +165,7 @@ void writeFile(const fs::path& path, const std::vector<TrajectoryRecord>& record
   w.close();
 }
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
+using canyon::cosim::testing::slurp;
 
 /// Replaces every occurrence of `from` by `to` (same length) in the file's bytes.
 int patchBytes(const fs::path& p, const std::string& from, const std::string& to) {
