@@ -93,6 +93,7 @@ tracker::nets::TrainerOptions trainerOptions(const TrainRequest& r, int max_epoc
   o.validation_fraction = r.validation_fraction;
   o.seed = r.seed + static_cast<std::uint64_t>(round - 1);
   o.num_threads = r.threads;
+  o.channel_augmentation = r.augmentation;
   const double noise = round > 1 && r.finetune_noise >= 0.0 ? r.finetune_noise : r.history_noise;
   if (noise >= 0.0) {
     o.heading_history_noise_rad = noise * kDeg;  // vo: deg
@@ -316,6 +317,7 @@ void runTrain(const TrainRequest& r, std::ostream& progress) {
 
 int trainMain(int argc, char** argv) {
   TrainRequest r;
+  double augment_delay_ns = 0.0, augment_angle_deg = 0.0;
   po::options_description desc("cosim train vo|vp");
   desc.add_options()("help,h", "show this help")("data", po::value<std::string>(&r.data_file),
                                                  "dataset of `cosim dataset` (HDF5)")(
@@ -348,7 +350,15 @@ int trainMain(int argc, char** argv) {
       po::value<double>(&r.finetune_noise)->default_value(-1.0, "as --history-noise"),
       "history noise of the rounds after the first (deg for vo, m for vp)")(
       "finetune-epochs", po::value<int>(&r.finetune_epochs)->default_value(30),
-      "max epochs of each fine-tuning round")("no-plot", "do not write MODEL.loss.png");
+      "max epochs of each fine-tuning round")(
+      "augment-miss", po::value<double>(&r.augmentation.miss_probability)->default_value(0.0),
+      "channel augmentation: probability a detected path is dropped, [0, 1)")(
+      "augment-extra", po::value<double>(&r.augmentation.extra_probability)->default_value(0.0),
+      "channel augmentation: probability an empty slot gets a weak spurious path, [0, 1)")(
+      "augment-delay-ns", po::value<double>(&augment_delay_ns)->default_value(0.0),
+      "channel augmentation: delay noise sd [ns]")(
+      "augment-angle-deg", po::value<double>(&augment_angle_deg)->default_value(0.0),
+      "channel augmentation: angle noise sd [deg]")("no-plot", "do not write MODEL.loss.png");
   po::options_description hidden;
   hidden.add_options()("kind", po::value<std::string>(&r.kind));
   po::options_description all;
@@ -365,6 +375,8 @@ int trainMain(int argc, char** argv) {
     return 0;
   }
   po::notify(vm);
+  r.augmentation.delay_sd_s = augment_delay_ns * 1e-9;
+  r.augmentation.angle_sd_rad = augment_angle_deg * kDeg;
   r.plot = vm.count("no-plot") == 0;
   if (r.kind.empty()) throw po::error("the network to train is missing: cosim train vo|vp");
   runTrain(r, std::cout);

@@ -49,6 +49,9 @@ struct TrainRequest {
   int finetune_epochs = 30;  ///< max epochs of each round after the first, >= 1
   /// history_noise of the rounds after the first; < 0: as history_noise.
   double finetune_noise = -1.0;
+  /// Channel perturbations of every training batch (tracker::nets::ChannelAugmentation); none
+  /// by default.
+  tracker::nets::ChannelAugmentation augmentation;
   bool plot = true;        ///< MODEL.loss.png through scripts/plot_loss.py
   bool overwrite = false;  ///< an existing MODEL may be replaced
 };

@@ -152,6 +152,39 @@ double evaluateLoss(torch::nn::Module& module, const ForwardFn& forward, const B
   return sum / static_cast<double>(data.target.numel());
 }
 
+// One batch's channels perturbed as `a` says (ChannelAugmentation); z [b, Gamma, N, 6] with
+// columns |alpha|, delay, AoA az / el, AoD az / el (tracker::ZColumn), valid [b, Gamma, N].
+void augmentChannels(const ChannelAugmentation& a, torch::Tensor* z, torch::Tensor* valid) {
+  if (!a.enabled()) return;
+  torch::Tensor zz = z->clone(), v = valid->clone();
+  const torch::Tensor vf = v.to(torch::kFloat32).unsqueeze(-1);
+  if (a.delay_sd_s > 0) {
+    zz.select(-1, 1) += static_cast<float>(a.delay_sd_s) * torch::randn_like(zz.select(-1, 1)) *
+                        v.to(torch::kFloat32);
+  }
+  if (a.angle_sd_rad > 0) {
+    torch::Tensor angles = zz.slice(-1, 2, 6);
+    angles += static_cast<float>(a.angle_sd_rad) * torch::randn_like(angles) * vf;
+  }
+  if (a.extra_probability > 0) {
+    // Donor: the next slot's path of the same step (cyclic), when it is detected.
+    const torch::Tensor donor = zz.roll(1, 2), donor_valid = v.roll(1, 2);
+    const torch::Tensor add = v.logical_not() & donor_valid &
+                              (torch::rand(v.sizes()) < static_cast<float>(a.extra_probability));
+    torch::Tensor spurious = donor.clone();
+    spurious.select(-1, 0) *= 0.1f + 0.2f * torch::rand(v.sizes());
+    spurious.select(-1, 1) += 30e-9f * torch::rand(v.sizes());
+    spurious.slice(-1, 2, 6) +=
+        0.349f * (2.0f * torch::rand(spurious.slice(-1, 2, 6).sizes()) - 1.0f);
+    zz = torch::where(add.unsqueeze(-1), spurious, zz);
+    v = v | add;
+  }
+  if (a.miss_probability > 0)
+    v = v & (torch::rand(v.sizes()) >= static_cast<float>(a.miss_probability));
+  *z = zz;
+  *valid = v;
+}
+
 TrainingHistory runTraining(torch::nn::Module& module, const ForwardFn& forward,
                             const NoiseFn& noise, const Batchable& train_set,
                             const Batchable& val_set, const TrainerOptions& o) {
@@ -180,6 +213,7 @@ TrainingHistory runTraining(torch::nn::Module& module, const ForwardFn& forward,
       const std::int64_t end = std::min(n, start + static_cast<std::int64_t>(o.batch_size));
       Batchable b = train_set.select(perm.slice(0, start, end));
       b.history = noise(b.history);
+      augmentChannels(o.channel_augmentation, &b.z, &b.valid);
       const torch::Tensor loss = torch::mse_loss(forward(b), b.target);
       adam.zero_grad();
       loss.backward();
@@ -289,11 +323,29 @@ bool TrainerOptions::IsValid(std::string* why) const {
   if (patience < 1) return bad("patience", patience, ">= 1");
   if (!(validation_fraction >= 0 && validation_fraction <= 0.9))
     return bad("validation_fraction", validation_fraction, "[0, 0.9]");
+  std::string augmentation_why;
+  if (!channel_augmentation.IsValid(&augmentation_why)) return fail(why, augmentation_why);
   if (!(std::isfinite(heading_history_noise_rad) && heading_history_noise_rad >= 0))
     return bad("heading_history_noise_rad", heading_history_noise_rad, ">= 0 (rad)");
   if (!(std::isfinite(position_history_noise_m) && position_history_noise_m >= 0))
     return bad("position_history_noise_m", position_history_noise_m, ">= 0 (m)");
   if (num_threads < 1) return bad("num_threads", num_threads, ">= 1");
+  return true;
+}
+
+bool ChannelAugmentation::IsValid(std::string* why) const {
+  const auto bad = [why](const char* field, double v, const char* range) {
+    return fail(
+        why, std::string("ChannelAugmentation::") + field + " = " + str(v) + ", allowed " + range);
+  };
+  if (!(miss_probability >= 0 && miss_probability < 1))
+    return bad("miss_probability", miss_probability, "in [0, 1)");
+  if (!(extra_probability >= 0 && extra_probability < 1))
+    return bad("extra_probability", extra_probability, "in [0, 1)");
+  if (!(std::isfinite(delay_sd_s) && delay_sd_s >= 0))
+    return bad("delay_sd_s", delay_sd_s, ">= 0 (s)");
+  if (!(std::isfinite(angle_sd_rad) && angle_sd_rad >= 0))
+    return bad("angle_sd_rad", angle_sd_rad, ">= 0 (rad)");
   return true;
 }
 

@@ -66,6 +66,24 @@ struct TrainingHistory {
   int num_val_samples = 0;
 };
 
+/// Perturbations of the training windows' channels, drawn afresh for every batch: the nets meet
+/// channels of other ray tracers (the authors' Wireless InSite, ours with diffuse scattering) and
+/// F-MOMP's estimation errors, so they should not rely on this dataset's exact paths. All 0 (the
+/// default): the windows as built.
+struct ChannelAugmentation {
+  double miss_probability = 0.0;  ///< a detected path is dropped (set invalid), [0, 1)
+  /// An undetected slot gets a spurious path, [0, 1): a copy of another detected path of the same
+  /// step, 10-30 % of its |alpha|, 0-30 ns later, angles moved by up to +-20 deg.
+  double extra_probability = 0.0;
+  double delay_sd_s = 0.0;    ///< Gaussian delay error added to every detected path, s, >= 0
+  double angle_sd_rad = 0.0;  ///< Gaussian error added to its four angles, rad, >= 0
+
+  bool enabled() const {
+    return miss_probability > 0 || extra_probability > 0 || delay_sd_s > 0 || angle_sd_rad > 0;
+  }
+  bool IsValid(std::string* why) const;
+};
+
 struct TrainerOptions {
   int max_epochs = 500;         ///< 500 for VO-ChAT, 1000 for VP-ChAT (Sec. IV-B/C), >= 1
   int batch_size = 32;          ///< samples per Adam step, >= 1
@@ -84,6 +102,8 @@ struct TrainerOptions {
   double heading_history_noise_rad = 0.5 * 3.14159265358979323846 / 180.0;
   /// Same for VP-ChAT's Gamma - 1 previous positions, m, >= 0 (Sec. IV-C: 80 % below 0.27 m).
   double position_history_noise_m = 0.25;
+  /// Channel perturbations of the training batches (not of validation).
+  ChannelAugmentation channel_augmentation;
   std::uint64_t seed = 1;  ///< split, shuffling and noise (torch::manual_seed), any value
   /// torch::set_num_threads during training (restored afterwards), >= 1. 1 gives bitwise
   /// reproducible runs; more threads may change results in the last bits.

@@ -5,6 +5,8 @@
 #include <cmath>
 #include <random>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "tracker/nets/ChatNets.h"
 #include "tracker/nets/Trainer.h"
@@ -162,6 +164,39 @@ TEST(Trainer, ReproducibleWithASeedAndEarlyStopping) {
   const TrainingHistory hc = Trainer(s).train(c, data);
   EXPECT_TRUE(hc.stopped_early || static_cast<int>(hc.epochs.size()) == s.max_epochs);
   EXPECT_LE(static_cast<int>(hc.epochs.size()), hc.best_epoch + s.patience);
+}
+
+TEST(Trainer, ChannelAugmentationIsSeededPerturbsTrainingOnlyAndIsChecked) {
+  const OrientationDataset data = orientationData(40, 4);
+  TrainerOptions plain;
+  plain.max_epochs = 3;
+  TrainerOptions aug = plain;
+  aug.channel_augmentation.miss_probability = 0.3;
+  aug.channel_augmentation.extra_probability = 0.3;
+  aug.channel_augmentation.delay_sd_s = 0.1e-9;
+  aug.channel_augmentation.angle_sd_rad = 0.005;
+  OrientationNet a, b, c;
+  const TrainingHistory ha = Trainer(aug).train(a, data);
+  const TrainingHistory hb = Trainer(aug).train(b, data);
+  const TrainingHistory hc = Trainer(plain).train(c, data);
+  ASSERT_EQ(ha.epochs.size(), hb.epochs.size());
+  for (std::size_t i = 0; i < ha.epochs.size(); ++i)
+    EXPECT_EQ(ha.epochs[i].train_loss, hb.epochs[i].train_loss);  // seeded
+  // The first epoch starts from the same weights: its training loss sees perturbed batches,
+  // while the validation split is never perturbed.
+  EXPECT_NE(ha.epochs[0].train_loss, hc.epochs[0].train_loss);
+  EXPECT_EQ(Trainer::evaluate(a, data), Trainer::evaluate(b, data));
+  for (const auto& [field, bad] : std::vector<std::pair<std::string, ChannelAugmentation>>{
+           {"miss_probability", {1.0, 0, 0, 0}},
+           {"extra_probability", {0, -0.1, 0, 0}},
+           {"delay_sd_s", {0, 0, -1e-9, 0}},
+           {"angle_sd_rad", {0, 0, 0, std::nan("")}}}) {
+    TrainerOptions o;
+    o.channel_augmentation = bad;
+    std::string why;
+    EXPECT_FALSE(o.IsValid(&why)) << field;
+    EXPECT_NE(why.find(field), std::string::npos) << why;
+  }
 }
 
 }  // namespace
