@@ -46,7 +46,9 @@ struct LookaheadDriverOptions {
   /// stationary standard deviation of the control noise n_delta. The default 0.04 (a
   /// heading-rate noise of 3 deg/s sd, correlated over 0.5 s) gives lane-keeping wander of
   /// ~0.3 deg typical and 1-2 deg peak heading error, and at 60 km/h ~0.04 m typical, ~0.25 m peak
-  /// lateral offset, like the authors' recorded trajectories (docs/driver_model.md). [0, 1].
+  /// lateral offset: cosim's `smooth` profile. Its default `paper` profile (0.52, white, T_n
+  /// 0.01 s) is fitted to the authors' recorded trajectories, which jitter far more from step to
+  /// step (docs/driver_model.md "Profiles"). [0, 1].
   double control_noise_sd = 0.04;
   /// Correlation time of n_delta [s]: n_delta is a first-order Gauss-Markov process (exact
   /// discretisation, so its statistics do not depend on dt). 0 draws it independently each
