@@ -55,19 +55,29 @@ void printSummaryTable(const nlohmann::ordered_json& summary) {
     return j && j->is_number() ? j->get<double>() : NAN;
   };
   const nlohmann::ordered_json* pos = member(summary, "position_error_m");
+  const nlohmann::ordered_json* av = member(summary, "availability");
   if (pos) {
-    std::printf("  %-22s %8s %8s %8s %8s\n", "position error [m]", "p50", "p80", "p95", "mean");
+    std::printf("  %-22s %8s %8s %8s %8s %8s\n", "position error [m]", "p50", "p80", "p95", "mean",
+                "avail");
     for (const char* e : {"wls", "ekf", "ukf", "vpchat"}) {
       if (!member(*pos, e)) continue;
-      std::printf("  %-22s %8.3f %8.3f %8.3f %8.3f\n", e, at(pos, {e, "p50"}), at(pos, {e, "p80"}),
-                  at(pos, {e, "p95"}), at(pos, {e, "mean"}));
+      std::printf("  %-22s %8.3f %8.3f %8.3f %8.3f %7.0f%%\n", e, at(pos, {e, "p50"}),
+                  at(pos, {e, "p80"}), at(pos, {e, "p95"}), at(pos, {e, "mean"}),
+                  100.0 * at(av, {e}));
     }
   }
   const nlohmann::ordered_json* ori = member(summary, "orientation_error_deg");
   if (ori && member(*ori, "vochat"))
-    std::printf("  %-22s %8.3f %8.3f %8.3f %8.3f\n", "vochat heading [deg]",
+    std::printf("  %-22s %8.3f %8.3f %8.3f %8.3f %7.0f%%\n", "vochat heading [deg]",
                 at(ori, {"vochat", "p50"}), at(ori, {"vochat", "p80"}), at(ori, {"vochat", "p95"}),
-                at(ori, {"vochat", "mean"}));
+                at(ori, {"vochat", "mean"}), 100.0 * at(av, {"vochat"}));
+  if (av && member(*av, "fmomp"))
+    std::printf(
+        "  F-MOMP steps with a path: front %.0f%%, back %.0f%%, right %.0f%%, left %.0f%%; "
+        "track losses per 100 steps %.1f\n",
+        100.0 * at(av, {"fmomp", "front"}), 100.0 * at(av, {"fmomp", "back"}),
+        100.0 * at(av, {"fmomp", "right"}), 100.0 * at(av, {"fmomp", "left"}),
+        at(member(summary, "track"), {"losses_per_100_steps"}));
   const nlohmann::ordered_json* ch = member(summary, "channel_error");
   if (ch && member(*ch, "delay_ns")) {
     std::printf("  %-22s %8s %8s %8s\n", "channel error", "p50", "p80", "p95");

@@ -118,9 +118,11 @@ void TrackingRun::step(const channel::TrafficSnapshot& snapshot) {
   nets_ms_ += r.nets_ms;
 
   const double clock_error_s = channel_.diagnostics().clock_error_s;
-  for (int a = 0; a < radio::kNumEgoArrays; ++a)
-    channel_errors_.add(receiver_->channelTracker().estimate(a), a, channel_.truePaths()[a],
-                        snapshot.ego.heading_rad, clock_error_s);
+  for (int a = 0; a < radio::kNumEgoArrays; ++a) {
+    const tracker::ArrayChannelEstimate& e = receiver_->channelTracker().estimate(a);
+    channel_errors_.add(e, a, channel_.truePaths()[a], snapshot.ego.heading_rad, clock_error_s);
+    fmomp_detected_steps_[static_cast<std::size_t>(a)] += e.num_detected > 0 ? 1 : 0;
+  }
   const Eigen::Vector2d truth = snapshot.ego.center_world_m;
   const EstimateErrors e = estimateErrors(r, truth);
   if (r.wls_ok)
@@ -186,6 +188,18 @@ void TrackingRun::finish(nlohmann::ordered_json* summary, const std::string& end
     track["no_fix_steps"] = no_fix_steps_;
     track["losses"] = c.losses;
     track["reacquisitions"] = c.reacquisitions;
+    track["losses_per_100_steps"] = 100.0 * c.losses / n;
+    // The share of steps each estimator gave an output, beside its percentiles.
+    nlohmann::ordered_json& av = (*summary)["availability"];
+    av["wls"] = static_cast<double>(wls_error_m_.size()) / n;
+    av["ekf"] = static_cast<double>(ekf_error_m_.size()) / n;
+    if (config_.tracker.ukf) av["ukf"] = static_cast<double>(ukf_error_m_.size()) / n;
+    if (!config_.tracker.vpchat_model.empty())
+      av["vpchat"] = static_cast<double>(vpchat_error_m_.size()) / n;
+    if (!config_.tracker.vochat_model.empty())
+      av["vochat"] = static_cast<double>(vochat_error_deg_.size()) / n;
+    for (int a = 0; a < radio::kNumEgoArrays; ++a)
+      av["fmomp"][kNames[a]] = fmomp_detected_steps_[static_cast<std::size_t>(a)] / n;
   }
   nlohmann::ordered_json& t = (*summary)["timing_ms_per_step"];
   t["raytrace"] = raytrace_ms_ / n;

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <array>
 #include <filesystem>
 #include <memory>
 #include <optional>
@@ -62,6 +63,7 @@ class TrackingRun {
   std::vector<double> wls_error_m_, ekf_error_m_, ukf_error_m_, vpchat_error_m_;
   std::vector<double> vochat_error_deg_;
   int steps_ = 0, no_fix_steps_ = 0;
+  std::array<int, radio::kNumEgoArrays> fmomp_detected_steps_{};  ///< steps with a detected path
   double raytrace_ms_ = 0, radio_ms_ = 0, fmomp_ms_ = 0, localization_ms_ = 0, nets_ms_ = 0;
 };
 
