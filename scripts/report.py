@@ -220,6 +220,12 @@ def get(d, dotted):
     return d
 
 
+def availability(summary, estimator):
+    """ " (93 %)": the share of steps the estimator gave an output; empty for older summaries."""
+    a = get(summary, f"availability.{estimator}")
+    return f" ({100 * a:.0f} %)" if isinstance(a, (int, float)) else ""
+
+
 def ordered(names, preferred):
     return [p for p in preferred if p in names] + sorted(n for n in names if n not in preferred)
 
@@ -477,7 +483,8 @@ def main():
                          fmt(p["p95"]), fmt(p["mean"])])
         md.append(md_table(["estimator", "steps", "p50", "p80", "p95", "mean"], rows))
     md.append("\n## Metrics per job\n\n")
-    md.append("Position errors [m] (p50 / p95 over the steps with a fix), from summary.json.\n\n")
+    md.append("Position errors [m] (p50 / p95 over the steps with a fix; in brackets the share of "
+              "steps with an output), from summary.json.\n\n")
     header = ["job", "status"] + [f"`{k}`" for k in table_axes] + ["mean speed [km/h]"]
     header += [f"{e} p50 / p95" for e in estimators]
     header += [f"{e} [deg] p50 / p95" for e in orient]
@@ -494,10 +501,10 @@ def main():
         row.append(fmt(speed, 1))
         for e in estimators:
             row.append(f"{fmt(get(s, f'position_error_m.{e}.p50'))} / "
-                       f"{fmt(get(s, f'position_error_m.{e}.p95'))}")
+                       f"{fmt(get(s, f'position_error_m.{e}.p95'))}{availability(s, e)}")
         for e in orient:
             row.append(f"{fmt(get(s, f'orientation_error_deg.{e}.p50'))} / "
-                       f"{fmt(get(s, f'orientation_error_deg.{e}.p95'))}")
+                       f"{fmt(get(s, f'orientation_error_deg.{e}.p95'))}{availability(s, e)}")
         row.append(fmt(get(s, "channel.los_blocked_fraction.all_arrays")))
         row.append(fmt(get(s, "track.losses")))
         rows.append(row)

@@ -236,19 +236,24 @@ MergeResult mergeSweep(const fs::path& dir_in, bool quiet) {
   orientation_estimators = ordered(orientation_estimators, {"vochat"});
 
   std::vector<std::string> metric_columns;
-  for (const std::string& e : estimators)
+  // Each estimator's percentiles, then the share of steps it gave an output.
+  for (const std::string& e : estimators) {
     for (const char* p : {"p50", "p80", "p95", "mean"})
       metric_columns.push_back("position_error_m." + e + "." + p);
-  for (const std::string& e : orientation_estimators)
+    metric_columns.push_back("availability." + e);
+  }
+  for (const std::string& e : orientation_estimators) {
     for (const char* p : {"p50", "p80", "p95", "mean"})
       metric_columns.push_back("orientation_error_deg." + e + "." + p);
+    metric_columns.push_back("availability." + e);
+  }
   for (const char* c :
        {"channel.los_blocked_fraction.all_arrays", "channel.strongest_path_snr_db.median",
         "channel_error.delay_ns.p50", "channel_error.delay_ns.p95", "channel_error.aoa_az_deg.p50",
         "channel_error.aoa_az_deg.p95", "channel_error.aod_az_deg.p50",
         "channel_error.aod_az_deg.p95", "track.no_fix_steps", "track.losses",
-        "track.reacquisitions", "ego_lateral_offset_abs_m.p95", "ego_heading_deviation_abs_deg.p95",
-        "timing_ms_per_step.total"})
+        "track.losses_per_100_steps", "track.reacquisitions", "ego_lateral_offset_abs_m.p95",
+        "ego_heading_deviation_abs_deg.p95", "timing_ms_per_step.total"})
     metric_columns.push_back(c);
 
   std::ostringstream csv;
