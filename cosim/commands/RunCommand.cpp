@@ -71,6 +71,11 @@ void printSummaryTable(const nlohmann::ordered_json& summary) {
     std::printf("  %-22s %8.3f %8.3f %8.3f %8.3f %7.0f%%\n", "vochat heading [deg]",
                 at(ori, {"vochat", "p50"}), at(ori, {"vochat", "p80"}), at(ori, {"vochat", "p95"}),
                 at(ori, {"vochat", "mean"}), 100.0 * at(av, {"vochat"}));
+  for (const auto& [key, label] : {std::pair{"road_direction", "  road direction [deg]"},
+                                   std::pair{"ekf", "  ekf heading [deg]"}})
+    if (ori && member(*ori, key))
+      std::printf("  %-22s %8.3f %8.3f %8.3f %8.3f\n", label, at(ori, {key, "p50"}),
+                  at(ori, {key, "p80"}), at(ori, {key, "p95"}), at(ori, {key, "mean"}));
   if (av && member(*av, "fmomp"))
     std::printf(
         "  F-MOMP steps with a path: front %.0f%%, back %.0f%%, right %.0f%%, left %.0f%%; "

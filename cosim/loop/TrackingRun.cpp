@@ -132,9 +132,13 @@ void TrackingRun::step(const channel::TrafficSnapshot& snapshot) {
   if (r.ekf_valid) ekf_error_m_.push_back(e.ekf_m);
   if (r.ukf_valid) ukf_error_m_.push_back(e.ukf_m);
   if (r.vpchat_valid) vpchat_error_m_.push_back(e.vpchat_m);
-  if (r.vochat_valid)
-    vochat_error_deg_.push_back(
-        std::abs(radio::wrapToPi(r.vochat_heading_rad - snapshot.ego.heading_rad)) * 180.0 / kPi);
+  const auto heading_error_deg = [&](double heading_rad) {
+    return std::abs(radio::wrapToPi(heading_rad - snapshot.ego.heading_rad)) * 180.0 / kPi;
+  };
+  if (r.vochat_valid) vochat_error_deg_.push_back(heading_error_deg(r.vochat_heading_rad));
+  // The orientation baselines: a map's road direction, the EKF's heading state.
+  road_heading_error_deg_.push_back(heading_error_deg(kRoadDirectionRad));
+  if (r.ekf_valid) ekf_heading_error_deg_.push_back(heading_error_deg(r.ekf_heading_rad));
   tracking_->write(trackingCsvRow(snapshot.step, r, truth, clock_error_s));
   tracking_->flush();
 }
@@ -182,6 +186,11 @@ void TrackingRun::finish(nlohmann::ordered_json* summary, const std::string& end
       (*summary)["position_error_m"]["vpchat"] = percentileSummary(vpchat_error_m_);
     if (!vochat_error_deg_.empty())
       (*summary)["orientation_error_deg"]["vochat"] = percentileSummary(vochat_error_deg_);
+    if (!road_heading_error_deg_.empty())
+      (*summary)["orientation_error_deg"]["road_direction"] =
+          percentileSummary(road_heading_error_deg_);
+    if (!ekf_heading_error_deg_.empty())
+      (*summary)["orientation_error_deg"]["ekf"] = percentileSummary(ekf_heading_error_deg_);
     (*summary)["channel_error"] = channel_errors_.summary();
     const tracker::ArrayTrackerCounters c = receiver_->channelTracker().counters();
     nlohmann::ordered_json& track = (*summary)["track"];

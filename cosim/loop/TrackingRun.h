@@ -62,6 +62,7 @@ class TrackingRun {
   std::vector<double> best_snr_db_;
   std::vector<double> wls_error_m_, ekf_error_m_, ukf_error_m_, vpchat_error_m_;
   std::vector<double> vochat_error_deg_;
+  std::vector<double> road_heading_error_deg_, ekf_heading_error_deg_;  ///< baselines
   int steps_ = 0, no_fix_steps_ = 0;
   std::array<int, radio::kNumEgoArrays> fmomp_detected_steps_{};  ///< steps with a detected path
   double raytrace_ms_ = 0, radio_ms_ = 0, fmomp_ms_ = 0, localization_ms_ = 0, nets_ms_ = 0;
