@@ -53,9 +53,17 @@ foreach(f bin/cosim share/canyon-cosim/scenarios/urban_canyon/canyon.poly.xml
           include/canyon-cosim/channel/synthesis/MeasurementSynthesizer.h
           include/canyon-cosim/tracker/ChannelTracker.h
           include/canyon-cosim/tracker/nets/ChatNets.h
-          include/canyon-cosim/driver_model/LookaheadDriver.h)
+          include/canyon-cosim/driver_model/LookaheadDriver.h
+          include/canyon-cosim/tracker/pipeline/ReceiverPipeline.h)
   if(NOT EXISTS ${prefix}/${f})
     list(APPEND problems "missing ${f}")
+  endif()
+endforeach()
+# Every plotting script the commands may run (ResourcePaths::scriptPath) is installed.
+file(GLOB scripts RELATIVE ${SOURCE_DIR}/scripts ${SOURCE_DIR}/scripts/*.py)
+foreach(f ${scripts})
+  if(NOT EXISTS ${prefix}/share/canyon-cosim/scripts/${f})
+    list(APPEND problems "missing share/canyon-cosim/scripts/${f}")
   endif()
 endforeach()
 foreach(f tracker/nets/ChatModules.h tracker/FMompKernels.h cosim)
