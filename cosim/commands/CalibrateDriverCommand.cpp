@@ -20,6 +20,7 @@
 #include "cosim/config/ResourcePaths.h"
 #include "cosim/jobs/Interrupt.h"
 #include "cosim/jobs/PythonScript.h"
+#include "cosim/records/CsvFields.h"
 #include "cosim/records/OutputFile.h"
 #include "cosim/records/RunDirectory.h"
 #include "cosim/records/SummaryFile.h"
@@ -31,24 +32,17 @@ namespace {
 
 constexpr double kDeg = 180.0 / std::numbers::pi;
 
-std::vector<std::string> splitCsv(const std::string& line) {
-  std::vector<std::string> cells;
-  std::stringstream ss(line);
-  for (std::string c; std::getline(ss, c, ',');) cells.push_back(c);
-  return cells;
-}
-
 RecordedMotion readEgoCsv(const fs::path& file) {
   std::ifstream in(file);
   if (!in) throw std::runtime_error(file.string() + ": cannot open");
   std::string line;
   std::getline(in, line);
-  const std::vector<std::string> header = splitCsv(line);
+  const std::vector<std::string> header = splitCsvFields(line);
   const auto column = [&](const char* name) {
-    const auto it = std::find(header.begin(), header.end(), name);
-    if (it == header.end())
+    const int c = csvColumn(header, name);
+    if (c < 0)
       throw std::runtime_error(file.string() + ": no column '" + name + "' (not a cosim ego.csv)");
-    return static_cast<std::size_t>(it - header.begin());
+    return static_cast<std::size_t>(c);
   };
   const std::size_t t_col = column("time_s"), h_col = column("heading_deg"),
                     y_col = column("lateral_offset_m"), v_col = column("speed_mps");
@@ -56,7 +50,7 @@ RecordedMotion readEgoCsv(const fs::path& file) {
   m.trace.name = file.parent_path().string();
   std::vector<double> times, speeds;
   for (int row = 2; std::getline(in, line); ++row) {
-    const std::vector<std::string> c = splitCsv(line);
+    const std::vector<std::string> c = splitCsvFields(line);
     try {
       times.push_back(std::stod(c.at(t_col)));
       m.trace.heading_rad.push_back(std::stod(c.at(h_col)) / kDeg);

@@ -2,7 +2,6 @@
 
 #include <cmath>
 #include <cstdio>
-#include <filesystem>
 #include <fstream>
 #include <iomanip>
 #include <iostream>
@@ -27,7 +26,6 @@
 #include "tracker/nets/ChatTracker.h"
 
 namespace canyon::cosim {
-namespace fs = std::filesystem;
 namespace po = boost::program_options;
 using tracker::nets::ChatInputsOptions;
 using tracker::nets::ChatTracker;

@@ -21,6 +21,7 @@
 #include "cosim/config/CosimConfig.h"
 #include "cosim/config/ValueList.h"
 #include "cosim/jobs/Interrupt.h"
+#include "cosim/records/CsvFields.h"
 #include "cosim/records/OrderedJsonFile.h"
 #include "cosim/records/RunDirectory.h"
 
@@ -45,26 +46,17 @@ std::map<std::string, std::string> configValues(const fs::path& p) {
 
 double egoMeanSpeedKmh(const fs::path& ego_csv) {
   std::ifstream in(ego_csv);
-  std::string header;
-  if (!std::getline(in, header)) return NAN;
-  std::stringstream hs(header);
-  std::string name;
-  int column = -1;
-  for (int i = 0; std::getline(hs, name, ','); ++i)
-    if (name == "speed_mps") column = i;
+  std::string line;
+  if (!std::getline(in, line)) return NAN;
+  const int column = csvColumn(splitCsvFields(line), "speed_mps");
   if (column < 0) return NAN;
   double sum = 0;
   long n = 0;
-  std::string line;
   while (std::getline(in, line)) {
-    std::stringstream ls(line);
-    std::string cell;
-    for (int i = 0; std::getline(ls, cell, ','); ++i)
-      if (i == column) {
-        sum += std::strtod(cell.c_str(), nullptr);
-        ++n;
-        break;
-      }
+    const std::vector<std::string> fields = splitCsvFields(line);
+    if (column >= static_cast<int>(fields.size())) continue;
+    sum += std::strtod(fields[static_cast<std::size_t>(column)].c_str(), nullptr);
+    ++n;
   }
   // Rounded: the CSV should not show the float noise of a constant speed.
   return n ? std::round(sum / n * 3.6 * 1e4) / 1e4 : NAN;

@@ -15,6 +15,7 @@
 #include "channel/SceneLoader.h"
 #include "channel/radio/Constants.h"
 #include "cosim/config/ResourcePaths.h"
+#include "cosim/records/CsvFields.h"
 #include "cosim/records/RunDirectory.h"
 #include "cosim/records/TracePlot.h"
 
@@ -29,13 +30,6 @@ double parseNumber(const std::string& text, const std::string& what) {
   return v;
 }
 
-std::vector<std::string> splitCsv(const std::string& line) {
-  std::vector<std::string> out;
-  std::stringstream ss(line);
-  for (std::string field; std::getline(ss, field, ',');) out.push_back(field);
-  return out;
-}
-
 /// Vehicles of one step from a CSV with a header naming at least id, type, x_m, y_m,
 /// heading_deg, length_m, width_m, height_m (and optionally step).
 std::vector<channel::VehicleBox> readVehicles(const std::string& file, int step) {
@@ -43,7 +37,7 @@ std::vector<channel::VehicleBox> readVehicles(const std::string& file, int step)
   if (!in) throw std::runtime_error(file + ": cannot open the traffic file");
   std::string line;
   if (!std::getline(in, line)) throw std::runtime_error(file + ":1: empty traffic file");
-  const std::vector<std::string> header = splitCsv(line);
+  const std::vector<std::string> header = splitCsvFields(line);
   std::map<std::string, size_t> col;
   for (size_t i = 0; i < header.size(); ++i) col[header[i]] = i;
   for (const char* k :
@@ -57,7 +51,7 @@ std::vector<channel::VehicleBox> readVehicles(const std::string& file, int step)
   while (std::getline(in, line)) {
     ++line_no;
     if (line.empty()) continue;
-    const std::vector<std::string> f = splitCsv(line);
+    const std::vector<std::string> f = splitCsvFields(line);
     if (f.size() != header.size())
       throw std::runtime_error(file + ":" + std::to_string(line_no) + ": expected " +
                                std::to_string(header.size()) + " fields, found " +
@@ -83,7 +77,7 @@ std::vector<channel::VehicleBox> readVehicles(const std::string& file, int step)
 }  // namespace
 
 void parsePose(const std::string& text, TraceRequest* request) {
-  const std::vector<std::string> f = splitCsv(text);
+  const std::vector<std::string> f = splitCsvFields(text);
   if (f.size() != 3) throw ConfigError("--at '" + text + "': expected X,Y,HEADING_DEG");
   request->x_m = parseNumber(f[0], "--at X");
   request->y_m = parseNumber(f[1], "--at Y");

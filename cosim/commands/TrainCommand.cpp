@@ -1,15 +1,10 @@
 #include "cosim/commands/TrainCommand.h"
 
-#include <unistd.h>
-
 #include <algorithm>
-#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <cstring>
 #include <filesystem>
-#include <fstream>
 #include <iomanip>
 #include <iostream>
 #include <memory>
@@ -20,26 +15,16 @@
 #include <boost/program_options.hpp>
 
 #include "cosim/commands/NetsDataset.h"
-#include "cosim/config/ConfigSchema.h"
 #include "cosim/config/CosimConfig.h"
-#include "cosim/config/ResourcePaths.h"
 #include "cosim/jobs/PythonScript.h"
 #include "cosim/loop/RecordReplay.h"
-#include "cosim/records/RunDirectory.h"
-#include "cosim/records/SummaryFile.h"
-#include "cosim/records/TrajectoryFile.h"
-#include "tracker/Ekf.h"
-#include "tracker/Statistics.h"
+#include "cosim/records/OutputFile.h"
 #include "tracker/Stopwatch.h"
-#include "tracker/WlsLocalizer.h"
 
 namespace canyon::cosim {
 namespace fs = std::filesystem;
 namespace po = boost::program_options;
-using tracker::nets::ChannelWindow;
-using tracker::nets::ChatInputs;
 using tracker::nets::ChatInputsOptions;
-using tracker::nets::ChatStep;
 using tracker::nets::ChatTracker;
 using tracker::nets::OrientationDataset;
 using tracker::nets::OrientationNet;
