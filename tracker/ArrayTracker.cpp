@@ -44,6 +44,8 @@ bool ArrayTrackerOptions::IsValid(std::string* why) const {
   if (degraded_reacquire_max_interval_steps < degraded_reacquire_interval_steps)
     return fail(why, "degraded_reacquire_max_interval_steps", degraded_reacquire_max_interval_steps,
                 ">= degraded_reacquire_interval_steps");
+  if (fade_confirm_steps < 1)
+    return fail(why, "fade_confirm_steps", fade_confirm_steps, ">= 1 (1: no coasting)");
   if (degraded_timeout_steps < 1)
     return fail(why, "degraded_timeout_steps", degraded_timeout_steps, ">= 1");
   if (birth_interval_steps < 0)
@@ -88,6 +90,9 @@ void ArrayTracker::reset() {
   retry_interval_ = 0;
   probe_next_ = false;
   born_step_.fill(0);
+  detected_step_.fill(0);
+  fade_steps_ = 0;
+  fade_power_ = 0.0;
   for (PathPrior& p : priors_) p = PathPrior{};
   planNext(radio_.sample_period_s);
 }
@@ -138,6 +143,11 @@ const ArrayChannelEstimate& ArrayTracker::step(const radio::ArrayMeasurements& m
           ? std::norm(estimate_.paths[0].gain)
           : 0.0;
   const std::array<std::int64_t, kMaxFMompPaths> previous_born = born_step_;
+  const std::array<std::int64_t, kMaxFMompPaths> previous_detected = detected_step_;
+  // The followed dominant path (row 0 when healthy, the row its track moved to while fading)
+  // and the power the fade tests compare with (before the fade while fading).
+  const int followed_row = fade_steps_ > 0 ? fade_row_ : 0;
+  const double dominant_power = fade_steps_ > 0 ? fade_power_ : previous_strongest;
 
   fmomp_.estimate(meas, sqrt_tx_power, noise_variance_w,
                   std::span<const PathPrior>(priors_.data(), n_est), &estimate_);
@@ -145,8 +155,9 @@ const ArrayChannelEstimate& ArrayTracker::step(const radio::ArrayMeasurements& m
   // step of its slot.
   for (int i = 0; i < n_est; ++i) {
     const PathEstimate& p = estimate_.paths[i];
-    born_step_[i] =
-        p.origin == PathOrigin::kSearched || p.slot < 0 ? step_count_ : previous_born[p.slot];
+    const bool new_track = p.origin == PathOrigin::kSearched || p.slot < 0;
+    born_step_[i] = new_track ? step_count_ : previous_born[p.slot];
+    detected_step_[i] = p.detected ? step_count_ : new_track ? 0 : previous_detected[p.slot];
   }
   if (acquisition) {
     ++counters_.acquisitions;
@@ -160,20 +171,44 @@ const ArrayChannelEstimate& ArrayTracker::step(const radio::ArrayMeasurements& m
   // Track health.
   const double drop = std::pow(10.0, -options_.los_drop_db / 10.0);
   const double recover = std::pow(10.0, -options_.los_recover_db / 10.0);
-  bool dominant_lost = false;
-  if (previous_strongest > 0.0) {
-    // Follow the previous dominant path through its slot (slot 0).
-    for (const PathEstimate& p : estimate_.paths) {
-      if (p.slot == 0) dominant_lost = !p.detected || std::norm(p.gain) < drop * previous_strongest;
+  const double strongest = estimate_.strongestPower();
+  // The dominant path followed through its slot is gone (undetected or los_drop_db down) ...
+  bool dominant_gone = false;
+  int dominant_row = -1;
+  if (dominant_power > 0.0) {
+    dominant_gone = true;
+    for (int i = 0; i < n_est; ++i) {
+      const PathEstimate& p = estimate_.paths[i];
+      if (p.slot != followed_row || p.origin == PathOrigin::kSearched) continue;
+      dominant_row = i;
+      dominant_gone = !p.detected || std::norm(p.gain) < drop * dominant_power;
     }
   }
-  const double strongest = estimate_.strongestPower();
+  // ... and the power is lost when no detected path is left within los_drop_db of it (or of
+  // the reference). A gone dominant path with a comparable one left is a swap, not a loss.
+  const bool power_lost = (dominant_power > 0.0 && strongest < drop * dominant_power) ||
+                          (has_reference_ && strongest < drop * reference_power_);
   const bool unexplained =
       estimate_.residual_energy > options_.loss_residual_noise_ratio * estimate_.noise_energy &&
       estimate_.residual_energy > options_.loss_residual_fraction * estimate_.measured_energy;
   const double w = options_.reference_smoothing;
   acquire_next_ = false;
   probe_next_ = false;
+  // A fade (either trigger) becomes a loss once it lasted fade_confirm_steps steps; until then
+  // the tracker coasts: priors and beams kept, the reference frozen.
+  const bool fading = !acquisition && degraded_steps_ < 0 && estimate_.num_detected > 0 &&
+                      (unexplained || power_lost || dominant_gone);
+  if (fading && fade_steps_ + 1 < options_.fade_confirm_steps) {
+    if (fade_steps_ == 0) fade_power_ = previous_strongest;
+    ++fade_steps_;
+    if (dominant_row >= 0) fade_row_ = dominant_row;
+    has_track_ = true;
+    retry_interval_ = 0;
+    planNext(radio_.sample_period_s);
+    return estimate_;
+  }
+  const double pre_fade_power = fade_steps_ > 0 ? fade_power_ : previous_strongest;
+  fade_steps_ = 0;
   if (estimate_.num_detected == 0 || unexplained) {
     if (has_track_) ++counters_.losses;
     // A failed acquisition waits before retrying; a lost track re-acquires at once.
@@ -212,17 +247,19 @@ const ArrayChannelEstimate& ArrayTracker::step(const radio::ArrayMeasurements& m
   } else {
     has_track_ = true;
     retry_interval_ = 0;
-    if (dominant_lost || (has_reference_ && strongest < drop * reference_power_)) {
-      // The dominant (LOS) path vanished, e.g. blocked: acquire without prior, then probe the
-      // whole sector every few steps until a new path about as strong appears.
-      ++counters_.losses;
-      lost_power_ = std::max(previous_strongest, has_reference_ ? reference_power_ : 0.0);
+    if (power_lost || dominant_gone) {
+      // The dominant (LOS) path vanished, e.g. blocked: probe the whole sector every few steps
+      // until a path about as strong appears. With no comparable path left the track is lost
+      // and the next step acquires without prior; after a swap the other paths hold the track.
+      if (power_lost) ++counters_.losses;
+      ++counters_.dominant_gone;
+      lost_power_ = std::max(pre_fade_power, has_reference_ ? reference_power_ : 0.0);
       degraded_steps_ = 0;
       next_probe_step_ = options_.degraded_reacquire_interval_steps;
       probe_interval_ =
           std::min(2 * next_probe_step_, options_.degraded_reacquire_max_interval_steps);
       onset_step_ = step_count_;
-      acquire_next_ = true;
+      acquire_next_ = power_lost;
     } else {
       reference_power_ = has_reference_ ? (1.0 - w) * reference_power_ + w * strongest : strongest;
       has_reference_ = true;
@@ -258,6 +295,15 @@ void ArrayTracker::planNext(double sample_period_s) {
     if (!p.detected) continue;
     directions.push_back({p.aod_local, p.aoa_local});
     earliest_s = std::min(earliest_s, p.delay_in_window_s);
+  }
+  // Coasting tracks (detected within the last fade_confirm_steps steps) keep beams, after the
+  // detected ones, so that a path back from a fade is measured where it was.
+  for (int i = 0; i < static_cast<int>(estimate_.paths.size()); ++i) {
+    const PathEstimate& p = estimate_.paths[i];
+    if (p.detected || i >= kMaxFMompPaths || detected_step_[i] == 0 ||
+        step_count_ - detected_step_[i] >= options_.fade_confirm_steps)
+      continue;
+    directions.push_back({p.aod_local, p.aoa_local});
   }
   next_plan_ = radio::BeamPlan::tracking(directions, tracking_measurements_, radio_.num_streams,
                                          bs_shape_, ego_shape_, options_.beams);

@@ -26,10 +26,20 @@ struct ArrayTrackerOptions {
   double loss_residual_noise_ratio = 4.0;
   /// ... and this fraction of the measured energy, (0, 1].
   double loss_residual_fraction = 0.5;
-  /// Loss of the dominant (LOS) path: the previous step's strongest path, followed through its
-  /// slot, is not detected or its |alpha|^2 fell by more than this, or the strongest detected
-  /// |alpha|^2 fell this far below the reference power; dB, > 0.
+  /// The dominant (LOS) path is gone when the previous step's strongest path, followed through
+  /// its slot, is not detected or its |alpha|^2 fell by more than this (below its power before
+  /// the fade, while fading); the power is lost when no detected path is left within this of
+  /// that power or of the reference power. dB, > 0. A gone dominant path starts the degraded
+  /// state (probes); only lost power also counts as a loss and re-acquires: after a swap
+  /// between paths of comparable power the others hold the track.
   double los_drop_db = 10.0;
+  /// A fade is confirmed as a loss only when the dominant path stays lost (above), or the
+  /// residual unexplained (loss_residual_*), on this many consecutive steps, >= 1 (1: at once).
+  /// Until then the tracker coasts: the faded path keeps its prior and its beams, and nothing is
+  /// re-acquired. On the authors' ds1 (Wireless InSite, diffuse scattering) an array's strongest
+  /// path changes by more than 10 dB from one 10 ms step to the next on 14.5 % of steps, while a
+  /// blockage by a vehicle lasts 100 ms or more: 3 steps (30 ms) separates the two.
+  int fade_confirm_steps = 3;
   /// The dominant path counts as back (end of the degraded state) when a path found after the
   /// loss has |alpha|^2 within this of the lost path's, dB, >= 0.
   double los_recover_db = 4.0;
@@ -68,8 +78,10 @@ struct ArrayTrackerOptions {
 };
 
 struct ArrayTrackerCounters {
-  int acquisitions = 0;    ///< acquisition steps (the first one included)
-  int losses = 0;          ///< tracks declared lost (any trigger)
+  int acquisitions = 0;  ///< acquisition steps (the first one included)
+  int losses = 0;        ///< tracks declared lost (any trigger; the next step acquires)
+  /// Dominant paths gone (a loss, or a swap to a comparable path): degraded states entered.
+  int dominant_gone = 0;
   int reacquisitions = 0;  ///< acquisition steps after the first
   int births = 0;          ///< searched slots that produced a detected path while tracking
 };
@@ -134,6 +146,11 @@ class ArrayTracker {
   std::int64_t onset_step_ = 0;  ///< step of the acquisition after the dominant path's loss
   /// Per row of estimate_: the step its track was born (found by the search).
   std::array<std::int64_t, kMaxFMompPaths> born_step_{};
+  /// Per row of estimate_: the last step its track was detected (coasting beams).
+  std::array<std::int64_t, kMaxFMompPaths> detected_step_{};
+  int fade_steps_ = 0;       ///< consecutive faded steps, 0 when healthy
+  int fade_row_ = 0;         ///< row of estimate_ holding the followed dominant path
+  double fade_power_ = 0.0;  ///< the dominant path's |alpha|^2 before the fade
   ArrayTrackerCounters counters_;
   radio::BeamPlan next_plan_;
   radio::ReceiveWindow next_window_ = radio::ReceiveWindow::acquisition();

@@ -84,6 +84,7 @@ ArrayTrackerCounters ChannelTracker::counters() const {
   for (const ArrayTracker& t : trackers_) {
     sum.acquisitions += t.counters().acquisitions;
     sum.losses += t.counters().losses;
+    sum.dominant_gone += t.counters().dominant_gone;
     sum.reacquisitions += t.counters().reacquisitions;
     sum.births += t.counters().births;
   }

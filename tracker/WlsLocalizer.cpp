@@ -269,9 +269,14 @@ WlsFix WlsLocalizer::solve(const std::vector<GlobalPath>& selected) const {
 bool SingleShotOptions::IsValid(std::string* why) const {
   if (!selection.IsValid(why)) return false;
   if (!wls.IsValid(why)) return false;
-  if (!(clock_drift_gain >= 0.0 && clock_drift_gain <= 1.0))
-    return detail::failOption(why, "SingleShotOptions", "clock_drift_gain", clock_drift_gain,
-                              "in [0, 1]");
+  std::string inner;
+  if (!clock.IsValid(&inner)) {
+    if (why != nullptr) *why = "SingleShotOptions::clock: " + inner;
+    return false;
+  }
+  if (clock_follow_after_rejections < 1)
+    return detail::failOption(why, "SingleShotOptions", "clock_follow_after_rejections",
+                              clock_follow_after_rejections, ">= 1");
   if (!(clock_gate_m > 0.0))
     return detail::failOption(why, "SingleShotOptions", "clock_gate_m", clock_gate_m,
                               "> 0 (m) or inf");
@@ -288,22 +293,22 @@ bool SingleShotOptions::IsValid(std::string* why) const {
 }
 
 SingleShotLocalizer::SingleShotLocalizer(LocalizationGeometry geometry, SingleShotOptions options)
-    : geometry_(std::move(geometry)), options_(std::move(options)), wls_(geometry_, options_.wls) {
-  detail::requireValid(options_, "SingleShotLocalizer");
-}
+    : geometry_(std::move(geometry)),
+      options_(std::move(options)),
+      wls_(geometry_, options_.wls),
+      clock_((detail::requireValid(options_, "SingleShotLocalizer"), options_.clock)) {}
 
 void SingleShotLocalizer::reset() {
   clock_acquired_ = false;
-  last_time_s_ = 0.0;
-  last_c_t_off_m_ = 0.0;
-  drift_mps_ = 0.0;
+  clock_.reset();
   no_fix_streak_ = 0;
   consistent_fixes_ = 0;
+  rejected_streak_ = 0;
 }
 
 double SingleShotLocalizer::predictedCTOff_m(double time_s) const {
   if (!clock_acquired_) return std::numeric_limits<double>::quiet_NaN();
-  return last_c_t_off_m_ + drift_mps_ * (time_s - last_time_s_);
+  return clock_.predict_m(time_s);
 }
 
 SingleShotResult SingleShotLocalizer::step(double time_s,
@@ -344,12 +349,27 @@ SingleShotResult SingleShotLocalizer::step(double time_s,
   if (out.fix.ok() && clock_acquired_) {
     const double jump_m = std::abs(out.fix.c_t_off_m - out.height_rule_c_t_off_m);
     const double gate_m =
-        options_.clock_gate_m + options_.clock_gate_growth_mps * (time_s - last_time_s_);
+        options_.clock_gate_m + options_.clock_gate_growth_mps * (time_s - clock_.lastTime_s());
+    // Gated fixes that agree with one another: the prediction, not they, is wrong.
+    const bool agrees_with_rejected =
+        rejected_streak_ > 0 &&
+        std::abs(out.fix.c_t_off_m - rejected_c_t_off_m_) <=
+            options_.clock_gate_m + options_.clock_gate_growth_mps * (time_s - rejected_time_s_);
     if (jump_m <= gate_m) {
       ++consistent_fixes_;
+      rejected_streak_ = 0;
     } else if (consistent_fixes_ < options_.clock_confirm_fixes) {
       consistent_fixes_ = 0;  // not confirmed yet: follow the jump
+      clock_.initialise(time_s, out.fix.c_t_off_m);
+    } else if (agrees_with_rejected &&
+               rejected_streak_ + 1 >= options_.clock_follow_after_rejections) {
+      consistent_fixes_ = 0;  // follow: the clock restarts from this fix
+      rejected_streak_ = 0;
+      clock_.initialise(time_s, out.fix.c_t_off_m);
     } else {
+      rejected_streak_ = agrees_with_rejected ? rejected_streak_ + 1 : 1;
+      rejected_time_s_ = time_s;
+      rejected_c_t_off_m_ = out.fix.c_t_off_m;
       std::ostringstream os;
       os << "clock offset " << jump_m << " m from the prediction (gate " << gate_m << " m)";
       out.fix.status = WlsStatus::kInconsistent;
@@ -361,17 +381,13 @@ SingleShotResult SingleShotLocalizer::step(double time_s,
   }
 
   if (out.fix.ok()) {
-    if (clock_acquired_) {
-      // alpha-beta update (alpha = 1) of the clock predictor used by the next height rule.
-      const double dt = time_s - last_time_s_;
-      const double innovation = out.fix.c_t_off_m - predictedCTOff_m(time_s);
-      if (dt > 0.0) drift_mps_ += options_.clock_drift_gain * innovation / dt;
-    } else {
-      drift_mps_ = 0.0;
+    // The Kalman update of the clock predictor used by the next height rule and gate.
+    if (!clock_acquired_) {
+      clock_.initialise(time_s, out.fix.c_t_off_m);
+    } else if (clock_.lastTime_s() < time_s) {
+      clock_.update(time_s, out.fix.c_t_off_m);
     }
     clock_acquired_ = true;
-    last_time_s_ = time_s;
-    last_c_t_off_m_ = out.fix.c_t_off_m;
     no_fix_streak_ = 0;
   } else if (clock_acquired_ && ++no_fix_streak_ >= options_.reacquire_after_no_fix) {
     reset();  // the next step re-acquires the clock offset

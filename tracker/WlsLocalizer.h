@@ -6,6 +6,7 @@
 
 #include <Eigen/Core>
 
+#include "tracker/ClockPredictor.h"
 #include "tracker/LocalizationTypes.h"
 #include "tracker/OrientationCompensation.h"
 #include "tracker/PathSelection.h"
@@ -158,9 +159,8 @@ class WlsLocalizer {
 struct SingleShotOptions {
   PathSelectionOptions selection;
   WlsOptions wls;
-  /// Gain of the drift-rate update of the clock predictor (alpha-beta filter with alpha = 1),
-  /// in [0, 1]; 0 holds the initial drift estimate (zero).
-  double clock_drift_gain = 0.3;
+  /// The clock predictor of the height rule and the gate (ClockPredictor.h).
+  ClockPredictorOptions clock;
   /// Clock gate: a tracking fix whose v_c t_off differs from the prediction by more than
   /// clock_gate_m + clock_gate_growth_mps (t - t_last_fix) is rejected (kInconsistent). The
   /// receiver clock cannot jump; a fix whose clock does is built on a path mistaken for LOS,
@@ -172,6 +172,11 @@ struct SingleShotOptions {
   /// prediction, >= 1; before that a jump is followed (the acquisition itself may have been
   /// wrong, and rejecting the right fixes would lock it in).
   int clock_confirm_fixes = 5;
+  /// After this many consecutive gated fixes that agree with one another (each within the gate
+  /// of the previous one), the prediction is taken to be wrong and the clock follows them,
+  /// >= 1. 10 steps (100 ms) of one consistent clock from changing geometry is not a path
+  /// mistaken for LOS; it is the predictor that drifted off.
+  int clock_follow_after_rejections = 10;
   /// Consecutive steps without an accepted fix after which the clock offset is re-acquired,
   /// >= 1. Long enough to outlast a blockage (a truck passing takes about 1 s), or the
   /// re-acquisition would take the blockage's reflection-only fixes.
@@ -199,7 +204,7 @@ class SingleShotLocalizer {
   bool clockAcquired() const { return clock_acquired_; }
   /// Predicted v_c t_off at `time_s` (NaN before acquisition), m.
   double predictedCTOff_m(double time_s) const;
-  double clockDrift_mps() const { return drift_mps_; }  ///< estimated d(v_c t_off)/dt, m/s
+  double clockDrift_mps() const { return clock_.drift_mps(); }  ///< d(v_c t_off)/dt, m/s
   void reset();
 
  private:
@@ -207,10 +212,11 @@ class SingleShotLocalizer {
   SingleShotOptions options_;
   WlsLocalizer wls_;
   bool clock_acquired_ = false;
-  double last_time_s_ = 0.0;
-  double last_c_t_off_m_ = 0.0;
-  double drift_mps_ = 0.0;
+  ClockPredictor clock_;
   int no_fix_streak_ = 0;
+  int rejected_streak_ = 0;  ///< consecutive gated fixes agreeing with one another
+  double rejected_time_s_ = 0.0;
+  double rejected_c_t_off_m_ = 0.0;
   int consistent_fixes_ = 0;  ///< consecutive fixes whose clock agreed with the prediction
 };
 

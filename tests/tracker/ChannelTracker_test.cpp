@@ -171,7 +171,7 @@ TEST(ChannelTrackerTest, RecoversTheLosPathAfterAOneSecondBlockage) {
       "%.2f ms mean, %.1f ms max\n",
       run.counters.acquisitions, run.counters.losses, run.counters.reacquisitions,
       run.counters.births, run.mean_step_ms, run.max_step_ms);
-  EXPECT_GE(run.counters.losses, 1);  // the blockage was noticed
+  EXPECT_GE(run.counters.dominant_gone, 1);  // the blockage was noticed
   const ChannelErrorSummary e = run.errors.summary();
   std::printf(
       "channel errors (selected array, detected paths vs closest true path, %d): delay "
@@ -184,6 +184,34 @@ TEST(ChannelTrackerTest, RecoversTheLosPathAfterAOneSecondBlockage) {
       e.angles.aod_el_deg.p80, e.angles.aod_el_deg.p95);
   EXPECT_LT(e.delay_ns.p50, 0.5);
   EXPECT_LT(e.angles.aod_az_deg.p50, 1.0);
+}
+
+// A two-step fade of the LOS (20 ms, shorter than any blockage by a vehicle) is coasted: the
+// LOS keeps its slot and beams and is tracked again right after, with no loss and no
+// acquisition. Without coasting (fade_confirm_steps = 1) the same fade is a loss or a swap.
+TEST(ChannelTrackerTest, ShortFadeIsCoastedNotLost) {
+  constexpr int kSteps = 80, kFadeBegin = 40, kFadeEnd = 42;
+  const TrajectoryRun coasted = drive(kSteps, kFadeBegin, kFadeEnd, true, 2);
+  EXPECT_EQ(coasted.counters.losses, 0);
+  EXPECT_EQ(coasted.counters.dominant_gone, 0);
+  for (int a : {0, 2}) {
+    int back_at = -1;
+    for (int s = kFadeEnd; s < kSteps && back_at < 0; ++s)
+      if (coasted.los_tracked[s][a]) back_at = s;
+    ASSERT_GE(back_at, 0) << "array " << a;
+    std::printf("array %d: LOS tracked again %d steps after the fade\n", a, back_at - kFadeEnd);
+    EXPECT_LE(back_at - kFadeEnd, 2) << "array " << a;
+    for (int s = kFadeBegin; s < kSteps; ++s) EXPECT_FALSE(coasted.probing[s][a]) << s;
+  }
+  ArrayTrackerOptions at_once;
+  at_once.fade_confirm_steps = 1;
+  const TrajectoryRun lost = drive(kSteps, kFadeBegin, kFadeEnd, true, 2, at_once);
+  EXPECT_GE(lost.counters.dominant_gone, 1);
+  ArrayTrackerOptions bad;
+  bad.fade_confirm_steps = 0;
+  std::string why;
+  EXPECT_FALSE(bad.IsValid(&why));
+  EXPECT_NE(why.find("fade_confirm_steps"), std::string::npos) << why;
 }
 
 TEST(ChannelTrackerTest, ProbeBackoffProbesLessAndStillRecovers) {

@@ -334,10 +334,56 @@ TEST(SingleShotLocalizer, AcquiresAndTracksDriftingClock) {
     // Every exact path passes the height rule with the predicted offset.
     for (const PathDecision& d : r.selection.decisions)
       EXPECT_EQ(d.reason, PathRejection::kSelected) << "step " << k;
-    if (k > 20) {
-      EXPECT_NEAR(ssl.clockDrift_mps(), -kSpeedOfLight_mps * drift, 0.5);
+    // The Kalman predictor starts with the drift's prior (0 +- the 15 m/s bound / sqrt 3) and
+    // fixes of 0.5 m: within 0.5 m/s after 0.4 s.
+    if (k > 40) {
+      EXPECT_NEAR(ssl.clockDrift_mps(), -kSpeedOfLight_mps * drift, 0.5) << "step " << k;
     }
   }
+}
+
+// The failure seen on the authors' ds1 (steps 119-190): one fix 2.7 m off in its clock, inside
+// the gate, made the old alpha-beta predictor (alpha = 1, beta = 0.3) take a drift of 80 m/s,
+// and every later, correct fix was gated out. The Kalman predictor moves by its gain only.
+TEST(SingleShotLocalizer, OneWrongClockInsideTheGateDoesNotLockOutTheRightOnes) {
+  const LocalizationGeometry g;
+  SingleShotLocalizer ssl(g);
+  const double e0 = 12e-9, drift = -0.033e-6;  // -10 m/s, as ds1's export
+  const double dt = 0.01, speed = 16.7;
+  const double wrong_s = 2.7 / kSpeedOfLight_mps;
+  for (int k = 0; k < 200; ++k) {
+    const double t = k * dt;
+    const Eigen::Vector2d centre(40.0 + speed * t, -1.75);
+    const double e = e0 + drift * t + (k == 100 ? -wrong_s : 0.0);
+    const SingleShotResult r =
+        ssl.step(t, firstOrderPaths(g, centre, 0.0, e, true, nullptr, nullptr),
+                 OrientationInput::estimated(0.0));
+    ASSERT_TRUE(r.fix.ok()) << "step " << k << ": " << r.fix.reason;
+    EXPECT_NEAR(r.fix.clock_error_s, e, 1e-14) << "step " << k;
+  }
+  EXPECT_NEAR(ssl.clockDrift_mps(), -kSpeedOfLight_mps * drift, 1.0);
+}
+
+// A predictor that went wrong (here: a clock that really jumped, as after a wrong
+// re-acquisition) is not kept against clock_follow_after_rejections consistent fixes.
+TEST(SingleShotLocalizer, ConsistentGatedFixesAreFollowed) {
+  const LocalizationGeometry g;
+  SingleShotOptions o;
+  SingleShotLocalizer ssl(g, o);
+  const double e0 = 12e-9, jump_s = 20.0 / kSpeedOfLight_mps;
+  int rejected = 0, first_after = -1;
+  for (int k = 0; k < 60; ++k) {
+    const double t = k * 0.01;
+    const Eigen::Vector2d centre(40.0 + 16.7 * t, -1.75);
+    const double e = e0 + (k >= 30 ? jump_s : 0.0);
+    const SingleShotResult r =
+        ssl.step(t, firstOrderPaths(g, centre, 0.0, e, true, nullptr, nullptr),
+                 OrientationInput::estimated(0.0));
+    if (k >= 30 && !r.fix.ok()) ++rejected;
+    if (k >= 30 && r.fix.ok() && first_after < 0) first_after = k;
+  }
+  EXPECT_EQ(rejected, o.clock_follow_after_rejections - 1);
+  EXPECT_EQ(first_after, 30 + o.clock_follow_after_rejections - 1);
 }
 
 TEST(SingleShotLocalizer, ClockJumpIsGatedThenReacquired) {
