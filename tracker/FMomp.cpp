@@ -445,6 +445,7 @@ FMompStatus FMomp::estimate(const radio::ArrayMeasurements& measurements, double
       Support j = grid_.clamp(priors[n].support);
       setWindows(j, unit_stride, half);
       slot.score = alternate(&j, options_.num_iterations);  // lines 15-21
+      slot.delay_offset = last_delay_offset_;
       slot.support = j;
       slot.origin = PathOrigin::kTracked;
       all_searched = false;
@@ -457,8 +458,10 @@ FMompStatus FMomp::estimate(const radio::ArrayMeasurements& measurements, double
       for (int c = 0; c < count && !accepted; ++c) {
         // Fine level (stride 1) of the candidate, then add it unless it duplicates.
         slot.support = candidates[c].support;
+        last_delay_offset_ = 0.0;
         slot.score =
             options_.acquisition_refine_stride > 1 ? refine(&slot.support, 1) : candidates[c].score;
+        slot.delay_offset = last_delay_offset_;
         accepted = addAtom(slot.support, &slot, true);
       }
       if (!accepted && count > 0) {
@@ -501,7 +504,8 @@ void FMomp::writeOutput(const radio::ArrayMeasurements& measurements, double noi
     p = PathEstimate{};
     p.gain = s.basis >= 0 ? gains[s.basis] : cd(0.0, 0.0);
     p.support = s.support;
-    p.delay_in_window_s = grid_.delay_s(s.support[kDelay]);
+    p.delay_in_window_s = grid_.delay_s(s.support[kDelay]) +
+                          (options_.subgrid_delay ? s.delay_offset * grid_.delayStep_s() : 0.0);
     p.delay_rx_s = measurements.window_start_rx_s + p.delay_in_window_s;
     p.aoa_local = grid_.aoaDirection(s.support);
     p.aod_local = grid_.aodDirection(s.support);

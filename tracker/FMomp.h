@@ -109,6 +109,7 @@ class FMomp {
     int basis = -1;       ///< index in the orthonormal basis, -1 when left out
     bool duplicate = false;
     PathOrigin origin = PathOrigin::kTracked;
+    double delay_offset = 0.0;  ///< sub-grid delay, grid steps, [-0.5, 0.5]
   };
 
   bool load(const radio::ArrayMeasurements& measurements, double sqrt_tx_power);
@@ -131,6 +132,8 @@ class FMomp {
   // Sweeps of one dimension, templated on N_s (fixed-size inner products for N_s = 2, 4).
   template <int NS>
   int sweepDelay(double* best_score);
+  /// Sub-grid offset of the last delay sweep's optimum, grid steps (0 without both neighbours).
+  double last_delay_offset_ = 0.0;
   template <int NS>
   int sweepAod(int dim, double* best_score);
   template <int NS>

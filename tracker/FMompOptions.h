@@ -37,6 +37,14 @@ struct FMompOptions {
   /// beams' sector, so beams and dictionaries agree.
   radio::InitialAccessBeamOptions sector;
   double dictionary_margin_rad = degToRad(5.0);  ///< widening of the full dictionaries, rad, >= 0
+  /// Widening of the AoA elevation dictionary instead, rad, >= 0: the sector's +-30 deg widened
+  /// to +-65 deg. Scatterers near the car (the ground next to it, facades above it) arrive
+  /// outside the initial-access field of view: in the authors' ds1, 3.2 % of the true paths
+  /// within 20 dB of an array's strongest lie below -35 deg and 5.9 % above +35 deg, 0.04 %
+  /// beyond +-65 deg. With the 5 deg margin they were estimated pinned at the dictionary's
+  /// edge, 10 deg off. The searches (acquisition, births) still scan the sector only; tracking
+  /// windows follow a path beyond it.
+  double aoa_el_dictionary_margin_rad = degToRad(35.0);
 
   // --- Acquisition (no prior) --------------------------------------------------------------
   /// M of the initial-access plan the tracker asks for; 0: RadioOptions::
@@ -59,6 +67,16 @@ struct FMompOptions {
   int acquisition_iterations = 4;         ///< alternating-maximisation rounds per level, >= 1
   /// Re-centrings of a refinement level whose optimum fell on the window's edge, >= 0.
   int acquisition_recentre_rounds = 3;
+
+  /// Report each path's delay off the grid: the vertex of the parabola through the
+  /// correlation |xi^H gamma_res|^2 / ||xi||^2 at the selected delay atom and its two
+  /// neighbours (last delay sweep), within half a grid step. The supports (and so the priors
+  /// and the least squares) stay on the grid; only delay_in_window_s / delay_rx_s move. With a
+  /// 0.25 ns grid the on-grid error alone is uniform in +-0.125 ns: 0.1 ns at p80. Noise free,
+  /// one path: within 0.055 steps; several paths: the later (weaker) paths, still in the
+  /// residual when a slot's delay is swept, tilt its parabola (up to 0.15 steps in
+  /// FMompTest.NoiseFreeOnGridPathsRecoveredExactly).
+  bool subgrid_delay = true;
 
   // --- Detection -----------------------------------------------------------------------------
   /// A path is detected when the energy it explains (its orthogonalised atom's share of the

@@ -296,9 +296,15 @@ int FMomp::sweepDelay(double* best_score) {
   for (int k = 0; k < kNumDims; ++k) c[k] = cand_[k][pos_[k]];
   int best = -1;
   double best_value = -1.0;
+  // The values at the optimum's grid neighbours, for the sub-grid delay (-1: not evaluated).
+  double before_best = -1.0, previous_value = -1.0, after_best = -1.0;
+  int previous_atom = std::numeric_limits<int>::min();
   for (int p = 0; p < ncand_[kDelay]; ++p) {
     c[kDelay] = cand_[kDelay][p];
-    if (excluded(c)) continue;
+    if (excluded(c)) {
+      previous_value = -1.0;
+      continue;
+    }
     const int d = c[kDelay] - grid_.lo(kDelay);
     const Eigen::Map<const RowsNS<NS>> xs(xisOf(d).data(), nq_, ns_);
     const Eigen::Map<const SquareNS<NS>> k(kOf(d).data(), ns_, ns_);
@@ -306,12 +312,23 @@ int FMomp::sweepDelay(double* best_score) {
     const double norm2 = k.cwiseProduct(sigma).sum().real();
     // Alg. 1 line 19 on the square: |xi^H gamma_res|^2 / ||xi||^2.
     const double value = norm2 > 0.0 ? std::norm(corr) / norm2 : 0.0;
+    const bool adjacent = c[kDelay] == previous_atom + 1;
+    if (best >= 0 && p == best + 1) after_best = adjacent ? value : -1.0;
     if (value > best_value) {
       best_value = value;
       best = p;
+      before_best = adjacent ? previous_value : -1.0;
+      after_best = -1.0;
     }
+    previous_value = value;
+    previous_atom = c[kDelay];
   }
   *best_score = best_value > 0.0 ? std::sqrt(best_value) : 0.0;
+  // Vertex of the parabola through (-1, before), (0, best), (1, after).
+  last_delay_offset_ = 0.0;
+  const double curvature = before_best - 2.0 * best_value + after_best;
+  if (before_best >= 0.0 && after_best >= 0.0 && curvature < 0.0)
+    last_delay_offset_ = std::clamp(0.5 * (before_best - after_best) / curvature, -0.5, 0.5);
   return best;
 }
 

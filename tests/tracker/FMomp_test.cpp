@@ -226,7 +226,10 @@ TEST(FMompTest, NoiseFreeOnGridPathsRecoveredExactly) {
       ASSERT_NE(it, est.paths.end()) << num_paths << " paths: path " << l << " not recovered";
       EXPECT_LT(std::abs(it->gain - c.gains[l]), 1e-6 * std::abs(c.gains[l]))
           << num_paths << " paths: path " << l;
-      EXPECT_NEAR(it->delay_rx_s, kWindowStart_s + grid.delay_s(c.supports[l][kDelay]), 1e-15);
+      // The sub-grid vertex of an on-grid path: the paths not yet subtracted when its slot's
+      // delay was swept tilt the parabola, by up to 0.15 steps here (FMompOptions.h).
+      EXPECT_NEAR(it->delay_rx_s, kWindowStart_s + grid.delay_s(c.supports[l][kDelay]),
+                  0.2 * grid.delayStep_s());
     }
   }
 }
@@ -294,6 +297,48 @@ TEST(FMompTest, OffGridPathsAtHighSnrWithinHalfAGridStep) {
   std::printf(
       "worst off-grid errors (grid steps): delay %.3f aod az %.3f el %.3f aoa az %.3f el %.3f\n",
       worst[0], worst[1], worst[2], worst[3], worst[4]);
+}
+
+// The reported delay of an off-grid path (noise free, angles on the grid) is the parabola's
+// vertex: much closer than the nearest atom, which is off by the fraction itself.
+TEST(FMompTest, OffGridDelayIsInterpolated) {
+  radio::RadioOptions radio;
+  radio.add_noise = false;
+  const radio::BsArray bs;
+  const radio::EgoArrayLayout layout;
+  radio::MeasurementSynthesizer synth(radio, bs, layout);
+  FMompOptions on_grid_options;
+  on_grid_options.subgrid_delay = false;
+  FMomp fmomp(FMompOptions{}, radio);
+  FMomp on_grid(on_grid_options, radio);
+  const FMompGrid& grid = fmomp.grid();
+  const Support j{40, 60, -60, -100, -50};
+  const double step = grid.angleStep_rad();
+  for (double frac : {-0.4, -0.25, -0.1, 0.1, 0.25, 0.4}) {
+    const double delay_s = (j[kDelay] + frac) * grid.delayStep_s();
+    const Direction aod = radio::directionFromSpatialFrequencies(std::sin(j[kAodAz] * step),
+                                                                 std::sin(j[kAodEl] * step), {});
+    const Direction aoa = radio::directionFromSpatialFrequencies(std::sin(j[kAoaAz] * step),
+                                                                 std::sin(j[kAoaEl] * step), {});
+    const std::vector<Path> paths = {pathAt(delay_s, aod, aoa, std::polar(1e-5, 0.4), bs, layout)};
+    const BeamPlan plan = trackingPlanFor(grid, {j}, radio, bs.shape, layout.shape);
+    const radio::Measurements meas = measure(&synth, paths, plan);
+    std::vector<PathPrior> priors(1);
+    priors[0].valid = true;
+    priors[0].support = j;
+    ArrayChannelEstimate est, est_grid;
+    fmomp.estimate(meas.arrays[kArray], meas.sqrt_tx_power, meas.noise_variance_w, priors, &est);
+    on_grid.estimate(meas.arrays[kArray], meas.sqrt_tx_power, meas.noise_variance_w, priors,
+                     &est_grid);
+    ASSERT_TRUE(est.paths[0].detected) << frac;
+    EXPECT_EQ(est.paths[0].support, est_grid.paths[0].support) << frac;  // supports unchanged
+    const double err = std::abs(est.paths[0].delay_rx_s - kWindowStart_s - delay_s);
+    const double err_grid = std::abs(est_grid.paths[0].delay_rx_s - kWindowStart_s - delay_s);
+    std::printf("offset %+.2f steps: delay error %.4f steps interpolated, %.4f on the grid\n", frac,
+                err / grid.delayStep_s(), err_grid / grid.delayStep_s());
+    EXPECT_LT(err, 0.1 * grid.delayStep_s()) << frac;
+    EXPECT_LT(err, 0.5 * err_grid) << frac;
+  }
 }
 
 TEST(FMompTest, KroneckerFactorsAndFullMatricesGiveTheSameEstimates) {
