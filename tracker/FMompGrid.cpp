@@ -33,7 +33,8 @@ FMompGrid::FMompGrid(const FMompOptions& options, const radio::RadioOptions& rad
   range(kAodAz, -(s.bs_az_max_rad + m), s.bs_az_max_rad + m);
   range(kAodEl, s.bs_el_min_rad - m, s.bs_el_max_rad + m);
   range(kAoaAz, -(s.ego_az_max_rad + m), s.ego_az_max_rad + m);
-  range(kAoaEl, s.ego_el_min_rad - m, s.ego_el_max_rad + m);
+  const double m_el = options.aoa_el_dictionary_margin_rad;
+  range(kAoaEl, s.ego_el_min_rad - m_el, s.ego_el_max_rad + m_el);
 }
 
 bool FMompGrid::contains(const Support& j) const {

@@ -35,6 +35,9 @@ bool FMompOptions::IsValid(std::string* why) const {
   }
   if (!(std::isfinite(dictionary_margin_rad) && dictionary_margin_rad >= 0.0))
     return fail(why, "dictionary_margin_rad", dictionary_margin_rad, "finite and >= 0 (rad)");
+  if (!(std::isfinite(aoa_el_dictionary_margin_rad) && aoa_el_dictionary_margin_rad >= 0.0))
+    return fail(why, "aoa_el_dictionary_margin_rad", aoa_el_dictionary_margin_rad,
+                "finite and >= 0 (rad)");
   if (acquisition_measurements < 0)
     return fail(why, "acquisition_measurements", acquisition_measurements, ">= 0 (0: radio)");
   if (tracking_measurements < 0)

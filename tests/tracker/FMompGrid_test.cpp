@@ -28,8 +28,8 @@ TEST(FMompGridTest, DefaultGridsCoverTheSectorsPlusTheMargin) {
   EXPECT_EQ(grid.hi(kAodEl), 12);    // -2 + 5 deg
   EXPECT_EQ(grid.lo(kAoaAz), -360);  // clamped at -90 deg
   EXPECT_EQ(grid.hi(kAoaAz), 360);
-  EXPECT_EQ(grid.lo(kAoaEl), -140);
-  EXPECT_EQ(grid.hi(kAoaEl), 140);
+  EXPECT_EQ(grid.lo(kAoaEl), -260);  // -30 - 35 deg (aoa_el_dictionary_margin_rad)
+  EXPECT_EQ(grid.hi(kAoaEl), 260);
 }
 
 TEST(FMompGridTest, AtomsAreSeparableSpatialFrequencies) {
@@ -58,8 +58,10 @@ TEST(FMompGridTest, NearestSupportInvertsTheAtoms) {
     }
     // Visible atoms only: |v| = |sin(j_h da)| <= cos(el) (atoms beyond have no direction; their
     // azimuth is reported clamped at +-90 deg).
+    // |sin(50 deg)| <= cos(35 deg): elevations within +-35 deg.
     j[kAodAz] = std::clamp(j[kAodAz], -200, 200);
     j[kAoaAz] = std::clamp(j[kAoaAz], -200, 200);
+    j[kAoaEl] = std::clamp(j[kAoaEl], -140, 140);
     const Support back =
         grid.nearestSupport(grid.delay_s(j[kDelay]), grid.aodDirection(j), grid.aoaDirection(j));
     EXPECT_EQ(back, j) << "trial " << trial;
