@@ -17,3 +17,9 @@ canyon_module_library(canyon_channel
   HEADERS_GLOB ${CMAKE_CURRENT_SOURCE_DIR}/*.h ${CMAKE_CURRENT_SOURCE_DIR}/synthesis/*.h
   PUBLIC canyon_radio Eigen3::Eigen OpenMP::OpenMP_CXX
   PRIVATE tinyxml2::tinyxml2 ZLIB::ZLIB)
+# canyon_bounds - channel/bounds/: Cramer-Rao bounds of the channel parameters and the pose
+#                 from the true paths and the step's measurement model (truth side, metrics
+#                 only; docs/crlb.md). Application code: static, not installed.
+canyon_module_library(canyon_bounds NO_INSTALL
+  SOURCES_GLOB ${CMAKE_CURRENT_SOURCE_DIR}/bounds/*.cpp
+  PUBLIC canyon_channel Eigen3::Eigen)

@@ -35,6 +35,7 @@ canyon_module_tests(driver_model canyon_driver_model)
 canyon_module_tests(channel canyon_channel)
 canyon_module_tests(channel/radio canyon_channel)
 canyon_module_tests(channel/synthesis canyon_channel)
+canyon_module_tests(channel/bounds canyon_bounds)
 # The tracker tests make their measurements with the synthesizer (truth side, canyon_channel).
 canyon_module_tests(tracker canyon_tracker canyon_channel)
 canyon_module_tests(tracker/nets canyon_nets ${TORCH_LIBRARIES})

@@ -18,6 +18,9 @@ class RaisedCosinePulse {
 
   /// f_p(t).
   double value(double t_s) const;
+  /// d f_p / dt, 1/s (analytic; across the removable singularity |t| = T_s / (2 beta) the
+  /// derivative is interpolated linearly over +-1e-4 T_s, where it is smooth).
+  double derivative(double t_s) const;
 
   /// p(tau) of the paper: out[d] = f_p(d T_s - tau), d = 0..out.size()-1, for a delay tau
   /// measured from the start of the receiver's window.

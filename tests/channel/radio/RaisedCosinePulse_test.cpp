@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include <vector>
+
 #include <gtest/gtest.h>
 
 #include "channel/radio/Constants.h"
@@ -58,6 +60,26 @@ TEST(RaisedCosinePulseTest, NormalisationOfTheTaps) {
     mean_energy += p.squaredNorm() / n;
   }
   EXPECT_NEAR(mean_energy, 1.0 - 0.4 / 4.0, 1e-4);
+}
+
+// The analytic derivative against central differences of f_p, also across the removable
+// singularity |t| = T_s / (2 beta) and at t = 0 (where it vanishes).
+TEST(RaisedCosinePulseTest, DerivativeMatchesCentralDifferences) {
+  for (double beta : {0.0, 0.25, 0.4, 1.0}) {
+    const RaisedCosinePulse pulse(kTs, beta);
+    std::vector<double> ts_units = {0.0, 0.3, -0.77, 1.0, 2.5, -6.3, 17.1};
+    if (beta > 0.0)
+      for (double o : {0.0, 3e-5, -2e-4, 1e-3}) {
+        ts_units.push_back(1.0 / (2.0 * beta) + o);
+        ts_units.push_back(-1.0 / (2.0 * beta) - o);
+      }
+    for (double x : ts_units) {
+      const double t = x * kTs, h = 1e-4 * kTs;
+      const double numerical = (pulse.value(t + h) - pulse.value(t - h)) / (2.0 * h);
+      EXPECT_NEAR(pulse.derivative(t) * kTs, numerical * kTs, 1e-6)
+          << "beta " << beta << " t = " << x << " T_s";
+    }
+  }
 }
 
 }  // namespace
