@@ -3,7 +3,7 @@
 # executable is.
 canyon_module_library(canyon_cosim NO_INSTALL
   SOURCES_GLOB ${CMAKE_CURRENT_SOURCE_DIR}/*/[A-Z]*.cpp
-  PUBLIC canyon_driver_model canyon_channel canyon_tracker canyon_nets canyon_pipeline
+  PUBLIC canyon_driver_model canyon_channel canyon_bounds canyon_tracker canyon_nets canyon_pipeline
          Boost::program_options nlohmann_json::nlohmann_json
          ${SUMO_LIBSUMO} ${SUMO_LIBTRACI} Threads::Threads)
 target_include_directories(canyon_cosim SYSTEM PUBLIC ${SUMO_INCLUDE_DIR})

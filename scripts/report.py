@@ -4,7 +4,9 @@
 Writes DIR/report.md (tables: metrics per job, and per value of every swept axis with the errors
 pooled over the steps of all jobs with that value) and the plots in DIR/report/:
 
-  cdf_position_error.png      CDF of the position error per estimator (all jobs pooled)
+  cdf_position_error.png      CDF of the position error per estimator (all jobs pooled), with the
+                              CDF of the per-step Cramer-Rao bound (metrics.crlb) on the same
+                              axes (then logarithmic: the bound is orders of magnitude below)
   cdf_orientation_error.png   the same for the orientation error (when an estimator has one)
   error_vs_<axis>.png         p50 / p95 of the position error against each swept axis
   trajectory.png              one trajectory: top view true vs tracked, position error and heading
@@ -111,7 +113,7 @@ def wrap_deg(d):
 
 def load_steps(run_dir):
     """Per-step truth, estimates and LOS of one run: a dict of numpy arrays (missing = absent)."""
-    out = {"position": {}, "orientation": {}, "xy": {}}
+    out = {"position": {}, "orientation": {}, "xy": {}, "bound": {}}
     h5 = os.path.join(run_dir, "records.h5")
     if os.path.exists(h5):
         try:
@@ -138,6 +140,11 @@ def load_steps(run_dir):
                     out["xy"][est] = (np.where(valid, xy[:, 0], np.nan),
                                       np.where(valid, xy[:, 1], np.nan),
                                       np.where(valid, err, np.nan))
+                if "crlb" in g:  # the per-step Cramer-Rao bound (metrics.crlb)
+                    pos = np.asarray(g["crlb/position_m"], dtype=float)
+                    hdg = np.degrees(np.asarray(g["crlb/heading_rad"], dtype=float))
+                    out["bound"]["position"] = pos[np.isfinite(pos)]
+                    out["bound"]["orientation"] = hdg[np.isfinite(hdg)]
                 if "vochat_valid" in g and "vochat_heading_rad" in g:
                     valid = np.asarray(g["vochat_valid"], dtype=bool)
                     if valid.any():
@@ -149,7 +156,7 @@ def load_steps(run_dir):
             return out
         except Exception as e:  # a partial or other-version file: fall back to the CSVs
             print(f"report.py: {h5}: {e}; using the CSV records", file=sys.stderr)
-            out = {"position": {}, "orientation": {}, "xy": {}}
+            out = {"position": {}, "orientation": {}, "xy": {}, "bound": {}}
 
     ego = read_csv(os.path.join(run_dir, "ego.csv"))
     if ego:
@@ -177,6 +184,11 @@ def load_steps(run_dir):
             if np.isfinite(err).any():
                 out["position"][est] = err[np.isfinite(err)]
                 out["xy"][est] = (x, y, err)
+        for c, kind, scale in (("crlb_position_m", "position", 1.0),
+                               ("crlb_heading_deg", "orientation", 1.0)):
+            if c in columns:
+                v = np.array([float(r[c]) for r in tracking]) * scale
+                out["bound"][kind] = v[np.isfinite(v)]
         for c in columns:  # orientation estimators, when the CSV has them
             if c.endswith("_heading_error_deg"):
                 v = np.array([float(r[c]) for r in tracking])
@@ -257,11 +269,18 @@ def legend(ax, **kwargs):
         ax.legend(**kwargs)
 
 
-def plot_cdf(path, pooled, xlabel, title):
+def plot_cdf(path, pooled, xlabel, title, bound=None):
+    """A CDF per estimator; with `bound` (per-step values) the bound's CDF, dashed black, on the
+    same axes, which are then logarithmic in x."""
     fig, ax = plt.subplots(figsize=(6, 4))
     for est, v in pooled.items():
         v = np.sort(v)
         ax.step(v, np.arange(1, len(v) + 1) / len(v), where="post", label=f"{est} (n={len(v)})")
+    if bound is not None and len(bound) > 0:
+        b = np.sort(bound)
+        ax.step(b, np.arange(1, len(b) + 1) / len(b), where="post", color="black", ls="--",
+                label=f"Cramer-Rao bound (n={len(b)})")
+        ax.set_xscale("log")
     ax.set_xlabel(xlabel)
     ax.set_ylabel("CDF")
     ax.set_title(title)
@@ -410,16 +429,22 @@ def main():
 
     pooled = {e: np.concatenate([s["position"][e] for s in steps.values() if e in s["position"]])
               for e in estimators if any(e in s["position"] for s in steps.values())}
+    def pooled_bound(kind):
+        parts = [s["bound"][kind] for s in steps.values() if kind in s.get("bound", {})]
+        return np.concatenate(parts) if parts else None
+
     if pooled:
         plot_cdf(os.path.join(staging, "cdf_position_error.png"), pooled, "position error [m]",
-                 "position error CDF" + (f" ({len(finished)} jobs pooled)" if is_sweep else ""))
+                 "position error CDF" + (f" ({len(finished)} jobs pooled)" if is_sweep else ""),
+                 bound=pooled_bound("position"))
         plots.append(("Position error CDF", "cdf_position_error.png"))
     pooled_o = {e: np.concatenate([s["orientation"][e] for s in steps.values()
                                    if e in s["orientation"]])
                 for e in orient if any(e in s["orientation"] for s in steps.values())}
     if pooled_o:
         plot_cdf(os.path.join(staging, "cdf_orientation_error.png"), pooled_o,
-                 "orientation error [deg]", "orientation error CDF")
+                 "orientation error [deg]", "orientation error CDF",
+                 bound=pooled_bound("orientation"))
         plots.append(("Orientation error CDF", "cdf_orientation_error.png"))
 
     per_axis = {}
@@ -481,7 +506,21 @@ def main():
             p = percentiles(v)
             rows.append([f"{e} orientation [deg]", len(v), fmt(p["p50"]), fmt(p["p80"]),
                          fmt(p["p95"]), fmt(p["mean"])])
+        for kind, unit in (("position", "m"), ("orientation", "deg")):
+            b = pooled_bound(kind)
+            if b is not None and len(b) > 0:
+                p = percentiles(b)
+                rows.append([f"Cramer-Rao bound {kind} [{unit}]", len(b), f"{p['p50']:.3g}",
+                             f"{p['p80']:.3g}", f"{p['p95']:.3g}", f"{p['mean']:.3g}"])
         md.append(md_table(["estimator", "steps", "p50", "p80", "p95", "mean"], rows))
+        bp, bo = pooled_bound("position"), pooled_bound("orientation")
+        if bp is not None and len(bp) > 0:
+            md.append("\nEfficiency (error p50 over the bound's p50; docs/crlb.md): " + ", ".join(
+                [f"{e} {np.percentile(v, 50) / np.percentile(bp, 50):.3g}"
+                 for e, v in pooled.items()] +
+                ([f"{e} heading {np.percentile(v, 50) / np.percentile(bo, 50):.3g}"
+                  for e, v in pooled_o.items()] if bo is not None and len(bo) > 0 else [])) +
+                ".\n")
     md.append("\n## Metrics per job\n\n")
     md.append("Position errors [m] (p50 / p95 over the steps with a fix; in brackets the share of "
               "steps with an output), from summary.json.\n\n")

@@ -1,5 +1,6 @@
 #include "channel/bounds/ChannelFisher.h"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -59,6 +60,10 @@ bool ChannelFisherOptions::IsValid(std::string* why) const {
     if (why) *why = "min_path_energy_snr must be a finite number >= 0";
     return false;
   }
+  if (!(max_below_strongest_db > 0.0)) {
+    if (why) *why = "max_below_strongest_db must be > 0 (inf: keep every path)";
+    return false;
+  }
   return true;
 }
 
@@ -86,19 +91,22 @@ std::vector<LocalPath> ChannelFisher::localPaths(const std::vector<channel::Path
   return out;
 }
 
-void ChannelFisher::atoms(const std::vector<LocalPath>& paths, const std::vector<int>& use,
-                          const radio::ArrayMeasurements& m, const radio::Measurements& all,
-                          Eigen::MatrixXcd* x, Eigen::MatrixXcd* y) const {
+ChannelFisher::Atoms ChannelFisher::atoms(const std::vector<LocalPath>& paths,
+                                          const std::vector<int>& use,
+                                          const radio::ArrayMeasurements& m,
+                                          const radio::Measurements& all) const {
   const int num_pairs = m.num_measurements, ns = m.num_streams, nq = m.num_pilots;
   const Eigen::Index pair_cols = static_cast<Eigen::Index>(num_pairs) * ns;
   if (m.combiners_horizontal.cols() != pair_cols || m.precoders_horizontal.cols() != pair_cols)
     throw std::invalid_argument("ChannelFisher: the measurements carry no Kronecker factors");
   const int num_paths = static_cast<int>(use.size());
-  x->resize(3 * num_paths, pair_cols);
-  y->resize(4 * num_paths, static_cast<Eigen::Index>(num_pairs) * nq);
+  Atoms out;
+  out.rx.resize(3 * num_paths, pair_cols);
+  out.tx.resize(3 * num_paths, pair_cols);
+  out.z.setZero(2 * static_cast<Eigen::Index>(num_paths) * ns, nq);
   const double ts = pulse_.samplePeriod_s();
-  Eigen::MatrixXcd z(ns, nq), dz(ns, nq);
   Eigen::Matrix<cd, Eigen::Dynamic, 3> rx(pair_cols, 3);
+  Eigen::Matrix<cd, Eigen::Dynamic, 3> whitened(ns, 3);
   for (int k = 0; k < num_paths; ++k) {
     const LocalPath& p = paths[static_cast<std::size_t>(use[static_cast<std::size_t>(k)])];
     // Receive side: whitened L_m^{-1} W_m^H a_r and its angle derivatives.
@@ -108,63 +116,84 @@ void ChannelFisher::atoms(const std::vector<LocalPath>& paths, const std::vector
     rx.col(2) = r.d_el;
     for (int pm = 0; pm < num_pairs; ++pm) {
       const Eigen::Index c = static_cast<Eigen::Index>(pm) * ns;
-      x->block(3 * k, c, 3, ns).noalias() =
-          (m.whiteningInverse(pm) * rx.middleRows(c, ns)).transpose();
+      whitened.noalias() = m.whiteningInverse(pm) * rx.middleRows(c, ns);
+      out.rx.block(3 * k, c, 3, ns) = whitened.transpose();
     }
     // Transmit side: a_t^H F_m = conj(F_m^H a_t).
     const Responses t = responses(m.precoders_horizontal, m.precoders_vertical, p.aod_local);
+    out.tx.row(3 * k) = t.value.conjugate().transpose();
+    out.tx.row(3 * k + 1) = t.d_az.conjugate().transpose();
+    out.tx.row(3 * k + 2) = t.d_el.conjugate().transpose();
     // Pulse-delayed pilots Z and dZ / d(tau / T_s) = -T_s sum_d f_p'(d T_s - tau) S_d.
-    z.setZero();
-    dz.setZero();
+    auto z = out.z.middleRows(2 * static_cast<Eigen::Index>(k) * ns, ns);
+    auto dz = out.z.middleRows((2 * static_cast<Eigen::Index>(k) + 1) * ns, ns);
     for (int d = 0; d < num_taps_; ++d) {
       const double td = d * ts - p.delay_in_window_s;
       const auto s_d = all.delayed_pilots.middleRows(static_cast<Eigen::Index>(d) * ns, ns);
       z += pulse_.value(td) * s_d;
       dz -= (ts * pulse_.derivative(td)) * s_d;
     }
-    for (int pm = 0; pm < num_pairs; ++pm) {
-      const Eigen::Index c = static_cast<Eigen::Index>(pm) * ns;
-      const Eigen::Index q = static_cast<Eigen::Index>(pm) * nq;
-      const Eigen::RowVectorXcd t0 = t.value.segment(c, ns).conjugate().transpose();
-      y->block(4 * k + 0, q, 1, nq).noalias() = t0 * z;
-      y->block(4 * k + 1, q, 1, nq).noalias() = t0 * dz;
-      y->block(4 * k + 2, q, 1, nq).noalias() = t.d_az.segment(c, ns).conjugate().transpose() * z;
-      y->block(4 * k + 3, q, 1, nq).noalias() = t.d_el.segment(c, ns).conjugate().transpose() * z;
-    }
   }
+  return out;
 }
 
 Eigen::MatrixXd ChannelFisher::information(const std::vector<LocalPath>& paths,
-                                           const std::vector<int>& use, const Eigen::MatrixXcd& x,
-                                           const Eigen::MatrixXcd& y,
+                                           const std::vector<int>& use, const Atoms& at,
                                            const radio::ArrayMeasurements& m,
                                            const radio::Measurements& all) const {
   const int num_paths = static_cast<int>(use.size());
-  const int ns = m.num_streams, nq = m.num_pilots;
-  // Six distinct derivative atoms per path (Im alpha is j times the Re alpha atom):
-  // tau, aoa_az, aoa_el, aod_az, aod_el, gain; each = (receive atom) x (transmit-time atom).
+  const int ns = m.num_streams;
+  // Six distinct derivative atoms per path (Im alpha is j times the Re alpha atom): tau,
+  // aoa_az, aoa_el, aod_az, aod_el, gain; each the outer product of a receive vector (kRx: r,
+  // dr/daz, dr/del) and a row (kTx: t, dt/daz, dt/del) times kZ (Z or dZ).
   constexpr int kAtoms = 6;
   constexpr int kRx[kAtoms] = {0, 1, 2, 0, 0, 0};
-  constexpr int kTx[kAtoms] = {1, 0, 0, 2, 3, 0};
+  constexpr int kTx[kAtoms] = {0, 0, 0, 1, 2, 0};
+  constexpr int kZ[kAtoms] = {1, 0, 0, 0, 0, 0};
   const int n = kAtoms * num_paths;
+  // Transmit-time atoms (t, Z), (t, dZ), (dt/daz, Z), (dt/del, Z): their Gram needs only
+  // K = conj(Z_all) Z_all^T (pilots and pulse, the same for every pair):
+  //   (t Z)^H-inner (t' Z') = conj(t) K t'^T.
+  constexpr int kYAtoms = 4;
+  constexpr int kYTx[kYAtoms] = {0, 0, 1, 2};
+  constexpr int kYZ[kYAtoms] = {0, 1, 0, 0};
+  int y_of_atom[kAtoms];
+  for (int a = 0; a < kAtoms; ++a)
+    for (int b = 0; b < kYAtoms; ++b)
+      if (kYTx[b] == kTx[a] && kYZ[b] == kZ[a]) y_of_atom[a] = b;
+  const int ny = kYAtoms * num_paths;
+  const Eigen::MatrixXcd k_all = at.z.conjugate() * at.z.transpose();
   std::vector<int> xr(static_cast<std::size_t>(n)), yr(static_cast<std::size_t>(n));
   for (int k = 0; k < num_paths; ++k)
     for (int a = 0; a < kAtoms; ++a) {
       xr[static_cast<std::size_t>(kAtoms * k + a)] = 3 * k + kRx[a];
-      yr[static_cast<std::size_t>(kAtoms * k + a)] = 4 * k + kTx[a];
+      yr[static_cast<std::size_t>(kAtoms * k + a)] = kYAtoms * k + y_of_atom[a];
     }
   // H(i, j) = sum_m (x_i^H x_j)(y_i^H y_j) = <D_i, D_j> of the unit-coefficient derivatives.
   Eigen::MatrixXcd h = Eigen::MatrixXcd::Zero(n, n);
-  Eigen::MatrixXcd xg(3 * num_paths, 3 * num_paths), yg(4 * num_paths, 4 * num_paths);
+  Eigen::MatrixXcd xg(3 * num_paths, 3 * num_paths), yg(ny, ny);
+  Eigen::MatrixXcd ku(k_all.rows(), ny);
   for (int pm = 0; pm < m.num_measurements; ++pm) {
-    const auto xm = x.middleCols(static_cast<Eigen::Index>(pm) * ns, ns);
-    const auto ym = y.middleCols(static_cast<Eigen::Index>(pm) * nq, nq);
+    const Eigen::Index c = static_cast<Eigen::Index>(pm) * ns;
+    const auto xm = at.rx.middleCols(c, ns);
+    const auto tm = at.tx.middleCols(c, ns);
     xg.noalias() = xm.conjugate() * xm.transpose();
-    yg.noalias() = ym.conjugate() * ym.transpose();
-    for (int j = 0; j < n; ++j)
+    for (int k = 0; k < num_paths; ++k)
+      for (int b = 0; b < kYAtoms; ++b)
+        ku.col(kYAtoms * k + b).noalias() =
+            k_all.middleCols((2 * static_cast<Eigen::Index>(k) + kYZ[b]) * ns, ns) *
+            tm.row(3 * k + kYTx[b]).transpose();
+    for (int k = 0; k < num_paths; ++k)
+      for (int a = 0; a < kYAtoms; ++a)
+        yg.row(kYAtoms * k + a).noalias() =
+            tm.row(3 * k + kYTx[a]).conjugate() *
+            ku.middleRows((2 * static_cast<Eigen::Index>(k) + kYZ[a]) * ns, ns);
+    for (int j = 0; j < n; ++j) {
+      const int xj = xr[static_cast<std::size_t>(j)], yj = yr[static_cast<std::size_t>(j)];
       for (int i = 0; i <= j; ++i)
-        h(i, j) += xg(xr[static_cast<std::size_t>(i)], xr[static_cast<std::size_t>(j)]) *
-                   yg(yr[static_cast<std::size_t>(i)], yr[static_cast<std::size_t>(j)]);
+        h(i, j) +=
+            xg(xr[static_cast<std::size_t>(i)], xj) * yg(yr[static_cast<std::size_t>(i)], yj);
+    }
   }
   // J = (2 / sigma^2) Re{conj(a_i) a_j H_ij}: a = c_l = sqrt(P_t) alpha_l for the geometric
   // parameters, sqrt(P_t) for Re alpha and j sqrt(P_t) for Im alpha. Delay per second.
@@ -198,17 +227,24 @@ Eigen::MatrixXd ChannelFisher::information(const std::vector<LocalPath>& paths,
   return j;
 }
 
+namespace {
+
+std::vector<int> allPaths(std::size_t n) {
+  std::vector<int> use(n);
+  for (std::size_t k = 0; k < n; ++k) use[k] = static_cast<int>(k);
+  return use;
+}
+
+}  // namespace
+
 Eigen::MatrixXd ChannelFisher::fullInformation(const std::vector<LocalPath>& paths,
                                                const radio::ArrayMeasurements& m,
                                                const radio::Measurements& all) const {
-  std::vector<int> use(paths.size());
-  for (std::size_t k = 0; k < paths.size(); ++k) use[k] = static_cast<int>(k);
   if (m.num_measurements == 0 || paths.empty())
     return Eigen::MatrixXd::Zero(7 * static_cast<Eigen::Index>(paths.size()),
                                  7 * static_cast<Eigen::Index>(paths.size()));
-  Eigen::MatrixXcd x, y;
-  atoms(paths, use, m, all, &x, &y);
-  return information(paths, use, x, y, m, all);
+  const std::vector<int> use = allPaths(paths.size());
+  return information(paths, use, atoms(paths, use, m, all), m, all);
 }
 
 Eigen::MatrixXcd ChannelFisher::mean(const std::vector<LocalPath>& paths,
@@ -218,17 +254,16 @@ Eigen::MatrixXcd ChannelFisher::mean(const std::vector<LocalPath>& paths,
   Eigen::MatrixXcd out =
       Eigen::MatrixXcd::Zero(ns, static_cast<Eigen::Index>(m.num_measurements) * nq);
   if (m.num_measurements == 0 || paths.empty()) return out;
-  std::vector<int> use(paths.size());
-  for (std::size_t k = 0; k < paths.size(); ++k) use[k] = static_cast<int>(k);
-  Eigen::MatrixXcd x, y;
-  atoms(paths, use, m, all, &x, &y);
+  const Atoms at = atoms(paths, allPaths(paths.size()), m, all);
   for (std::size_t k = 0; k < paths.size(); ++k) {
     const cd c = all.sqrt_tx_power * paths[k].gain;
     const Eigen::Index ki = static_cast<Eigen::Index>(k);
-    for (int pm = 0; pm < m.num_measurements; ++pm)
+    const auto z = at.z.middleRows(2 * ki * ns, ns);
+    for (int pm = 0; pm < m.num_measurements; ++pm) {
+      const Eigen::Index col = static_cast<Eigen::Index>(pm) * ns;
       out.middleCols(static_cast<Eigen::Index>(pm) * nq, nq).noalias() +=
-          c * x.block(3 * ki, static_cast<Eigen::Index>(pm) * ns, 1, ns).transpose() *
-          y.block(4 * ki, static_cast<Eigen::Index>(pm) * nq, 1, nq);
+          c * at.rx.block(3 * ki, col, 1, ns).transpose() * (at.tx.block(3 * ki, col, 1, ns) * z);
+    }
   }
   return out;
 }
@@ -240,32 +275,47 @@ ArrayChannelFisher ChannelFisher::compute(const std::vector<LocalPath>& paths,
   out.bounds.assign(paths.size(), PathBound{});
   out.energy_snr.assign(paths.size(), 0.0);
   if (m.num_measurements == 0 || paths.empty()) return out;
-  std::vector<int> every(paths.size());
-  for (std::size_t k = 0; k < paths.size(); ++k) every[k] = static_cast<int>(k);
-  Eigen::MatrixXcd x, y;
-  atoms(paths, every, m, all, &x, &y);
-  // Energy of path l: |c_l|^2 sum_m ||r_{m,l}||^2 ||t_{m,l} Z_l||^2 / sigma^2.
-  const int ns = m.num_streams, nq = m.num_pilots;
-  std::vector<int> use;
+  const std::vector<int> every = allPaths(paths.size());
+  const Atoms at = atoms(paths, every, m, all);
+  // Energy of path l: |c_l|^2 sum_m ||r_{m,l}||^2 ||t_{m,l} Z_l||^2 / sigma^2, with
+  // ||t Z||^2 = t (Z Z^H) t^H.
+  const int ns = m.num_streams;
+  double strongest = 0.0;
   for (std::size_t k = 0; k < paths.size(); ++k) {
     const Eigen::Index ki = static_cast<Eigen::Index>(k);
+    const auto z = at.z.middleRows(2 * ki * ns, ns);
+    const Eigen::MatrixXcd zz = z * z.adjoint();
     double e = 0.0;
-    for (int pm = 0; pm < m.num_measurements; ++pm)
-      e += x.block(3 * ki, static_cast<Eigen::Index>(pm) * ns, 1, ns).squaredNorm() *
-           y.block(4 * ki, static_cast<Eigen::Index>(pm) * nq, 1, nq).squaredNorm();
+    for (int pm = 0; pm < m.num_measurements; ++pm) {
+      const Eigen::Index col = static_cast<Eigen::Index>(pm) * ns;
+      const auto t = at.tx.block(3 * ki, col, 1, ns);
+      e += at.rx.block(3 * ki, col, 1, ns).squaredNorm() * std::real((t * zz * t.adjoint())(0, 0));
+    }
     e *= std::norm(all.sqrt_tx_power * paths[k].gain) / all.noise_variance_w;
     out.energy_snr[k] = e;
-    if (e >= options_.min_path_energy_snr && e > 0.0) use.push_back(static_cast<int>(k));
+    strongest = std::max(strongest, e);
   }
+  const double floor =
+      std::max(options_.min_path_energy_snr,
+               strongest * std::pow(10.0, -options_.max_below_strongest_db / 10.0));
+  std::vector<int> use;
+  for (std::size_t k = 0; k < paths.size(); ++k)
+    if (out.energy_snr[k] >= floor && out.energy_snr[k] > 0.0) use.push_back(static_cast<int>(k));
   out.paths = use;
   if (use.empty()) return out;
   const int num_paths = static_cast<int>(use.size());
-  Eigen::MatrixXcd xs(3 * num_paths, x.cols()), ys(4 * num_paths, y.cols());
+  Atoms sub;
+  sub.rx.resize(3 * num_paths, at.rx.cols());
+  sub.tx.resize(3 * num_paths, at.tx.cols());
+  sub.z.resize(2 * static_cast<Eigen::Index>(num_paths) * ns, at.z.cols());
   for (int k = 0; k < num_paths; ++k) {
-    xs.middleRows(3 * k, 3) = x.middleRows(3 * use[static_cast<std::size_t>(k)], 3);
-    ys.middleRows(4 * k, 4) = y.middleRows(4 * use[static_cast<std::size_t>(k)], 4);
+    const Eigen::Index from = use[static_cast<std::size_t>(k)];
+    sub.rx.middleRows(3 * k, 3) = at.rx.middleRows(3 * from, 3);
+    sub.tx.middleRows(3 * k, 3) = at.tx.middleRows(3 * from, 3);
+    sub.z.middleRows(2 * static_cast<Eigen::Index>(k) * ns, 2 * ns) =
+        at.z.middleRows(2 * from * ns, 2 * ns);
   }
-  const Eigen::MatrixXd full = information(paths, use, xs, ys, m, all);
+  const Eigen::MatrixXd full = information(paths, use, sub, m, all);
   // Geometric parameters first, the gains after: then the gains are the trailing nuisance.
   const int geo = kNumPathParameters * num_paths;
   Eigen::VectorXi order(7 * num_paths);

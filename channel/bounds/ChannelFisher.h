@@ -39,6 +39,11 @@ struct ChannelFisherOptions {
   /// below this are left out of the Fisher information (they cannot be estimated; their bound
   /// is reported as none), >= 0. Default 1 (0 dB over a whole step's M N_s Q samples).
   double min_path_energy_snr = 1.0;
+  /// Paths whose energy is more than this below the array's strongest path's are left out too,
+  /// dB, > 0 (inf: none). Their information and their coupling to the others scale with their
+  /// energy; leaving a path out treats it as known, so the bound stays a lower bound. Default
+  /// 40 dB (the cost of the information grows with the square of the paths kept).
+  double max_below_strongest_db = 40.0;
 
   bool IsValid(std::string* why) const;
 };
@@ -74,14 +79,17 @@ class ChannelFisher {
                              const radio::Measurements& all) const;
 
  private:
-  /// Receive atoms X ((3P) x (M N_s): r, dr/daz, dr/del per path) and transmit-time atoms Y
-  /// ((4P) x (M Q): t Z, t dZ/dtau (per T_s), dt/daz Z, dt/del Z), for the paths `use`.
-  void atoms(const std::vector<LocalPath>& paths, const std::vector<int>& use,
-             const radio::ArrayMeasurements& m, const radio::Measurements& all, Eigen::MatrixXcd* x,
-             Eigen::MatrixXcd* y) const;
+  /// The factors of every derivative, for the paths `use` (P of them):
+  ///   rx ((3P) x (M N_s)): per pair the whitened r, dr/daz, dr/del (N_s each),
+  ///   tx ((3P) x (M N_s)): per pair the rows t = a_t^H F_m, dt/daz, dt/del,
+  ///   z ((2P N_s) x Q): Z_l and dZ_l / d(tau / T_s).
+  struct Atoms {
+    Eigen::MatrixXcd rx, tx, z;
+  };
+  Atoms atoms(const std::vector<LocalPath>& paths, const std::vector<int>& use,
+              const radio::ArrayMeasurements& m, const radio::Measurements& all) const;
   Eigen::MatrixXd information(const std::vector<LocalPath>& paths, const std::vector<int>& use,
-                              const Eigen::MatrixXcd& x, const Eigen::MatrixXcd& y,
-                              const radio::ArrayMeasurements& m,
+                              const Atoms& atoms, const radio::ArrayMeasurements& m,
                               const radio::Measurements& all) const;
 
   ChannelFisherOptions options_;

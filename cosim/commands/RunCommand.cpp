@@ -76,6 +76,13 @@ void printSummaryTable(const nlohmann::ordered_json& summary) {
     if (ori && member(*ori, key))
       std::printf("  %-22s %8.3f %8.3f %8.3f %8.3f\n", label, at(ori, {key, "p50"}),
                   at(ori, {key, "p80"}), at(ori, {key, "p95"}), at(ori, {key, "mean"}));
+  if (const nlohmann::ordered_json* crlb = member(summary, "crlb")) {
+    for (const auto& [key, label] : {std::pair{"position_m", "CRLB position [m]"},
+                                     std::pair{"heading_deg", "CRLB heading [deg]"}})
+      if (member(*crlb, key))
+        std::printf("  %-22s %8.2e %8.2e %8.2e %8.2e\n", label, at(crlb, {key, "p50"}),
+                    at(crlb, {key, "p80"}), at(crlb, {key, "p95"}), at(crlb, {key, "mean"}));
+  }
   if (av && member(*av, "fmomp"))
     std::printf(
         "  F-MOMP steps with a path: front %.0f%%, back %.0f%%, right %.0f%%, left %.0f%%; "
@@ -94,7 +101,7 @@ void printSummaryTable(const nlohmann::ordered_json& summary) {
   if (t) {
     std::printf("  timing [ms/step]:");
     for (const char* e :
-         {"sumo", "driver", "raytrace", "radio", "fmomp", "localization", "nets", "total"})
+         {"sumo", "driver", "raytrace", "radio", "fmomp", "localization", "nets", "crlb", "total"})
       if (member(*t, e)) std::printf(" %s %.3f", e, at(t, {e}));
     std::printf("\n");
     if (member(*t, "total_per_step"))

@@ -275,6 +275,9 @@ ConfigSchema makeConfigSchema(CosimConfig* c) {
   s.addBool("odometry.gyroscope", &od.gyroscope, "also give a gyroscope yaw rate");
   s.addDouble("odometry.gyro_sd_radps", &od.gyro_sd_radps, "gyroscope noise sigma [rad/s]",
               R{0, 1});
+
+  s.addBool("metrics.crlb", &c->metrics.crlb,
+            "per-step Cramer-Rao bound of the channel parameters and the pose (docs/crlb.md)");
   return s;
 }
 

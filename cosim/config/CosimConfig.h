@@ -18,7 +18,7 @@
 //   [ego_arrays] radio::EgoArrayLayout, [raytrace] channel::ImageMethodTracerOptions,
 //   [radio] radio::RadioOptions (its seed comes from run.seed; the ray tracer's carrier from
 //   radio.carrier_hz), [tracker] TrackerLoopOptions, [odometry] OdometryOptions (its seed
-//   from run.seed).
+//   from run.seed), [metrics] MetricsOptions.
 namespace canyon::cosim {
 
 /// [tracker]: the receiver side of the loop.
@@ -35,6 +35,13 @@ struct TrackerLoopOptions {
   std::string vpchat_model;
   /// Mirror paths received through an array's back lobe (tracker/BackLobeResolver.h).
   bool back_lobe_resolution = true;
+};
+
+/// [metrics]: truth-side evaluation the receiver never sees.
+struct MetricsOptions {
+  /// The per-step Cramer-Rao bound of the channel parameters and the pose (docs/crlb.md), in
+  /// tracking.csv, records.h5 and summary.json (needs the tracker's measurements).
+  bool crlb = true;
 };
 
 struct CosimConfig {
@@ -54,6 +61,7 @@ struct CosimConfig {
   radio::RadioOptions radio;
   TrackerLoopOptions tracker;
   OdometryOptions odometry;
+  MetricsOptions metrics;
 
   /// Checks every struct; the message names the key and the allowed range.
   bool IsValid(std::string* why) const;

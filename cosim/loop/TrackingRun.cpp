@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cassert>
+#include <chrono>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -30,7 +31,8 @@ TrackingRun::TrackingRun(const CosimConfig& config, std::unique_ptr<channel::Pat
     receiver_ = std::make_unique<ReceiverLoop>(config, bs);
     channel_.setReceiverRequest(receiver_->nextBeamPlans(), receiver_->nextReceiveWindows());
     tracking_.emplace(record_dir / "tracking.csv");
-    tracking_->write(trackingCsvHeader());
+    tracking_->write(trackingCsvHeader(config.metrics.crlb));
+    if (config.metrics.crlb) crlb_.emplace(config.radio, bs, config.ego_arrays);
   }
   CosimConfig copy = config;
   record_.config_ini = makeConfigSchema(&copy).effectiveIni();
@@ -107,6 +109,16 @@ void TrackingRun::step(const channel::TrafficSnapshot& snapshot) {
   record_.steps.push_back(truthStep(snapshot));
   if (!receiver_) return;
 
+  if (crlb_) {
+    // Truth side: the bound of this step's measurements (their beams and windows).
+    const auto t0 = std::chrono::steady_clock::now();
+    bounds::StepBound& b = record_.steps.back().crlb;
+    b = crlb_->compute(channel_.measurements(), channel_.truePaths(), snapshot.ego.center_world_m,
+                       snapshot.ego.heading_rad, channel_.diagnostics().clock_error_s);
+    crlb_metrics_.add(
+        b,
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+  }
   const tracker::Odometry odometry = odometry_.step(snapshot);
   const tracker::ReceiverOutput& r = receiver_->step(
       channel_.measurements(), snapshot.time_s,
@@ -139,7 +151,8 @@ void TrackingRun::step(const channel::TrafficSnapshot& snapshot) {
   // The orientation baselines: a map's road direction, the EKF's heading state.
   road_heading_error_deg_.push_back(heading_error_deg(kRoadDirectionRad));
   if (r.ekf_valid) ekf_heading_error_deg_.push_back(heading_error_deg(r.ekf_heading_rad));
-  tracking_->write(trackingCsvRow(snapshot.step, r, truth, clock_error_s));
+  tracking_->write(trackingCsvRow(snapshot.step, r, truth, clock_error_s,
+                                  crlb_ ? &record_.steps.back().crlb : nullptr));
   tracking_->flush();
 }
 
@@ -209,6 +222,7 @@ void TrackingRun::finish(nlohmann::ordered_json* summary, const std::string& end
       av["vochat"] = static_cast<double>(vochat_error_deg_.size()) / n;
     for (int a = 0; a < radio::kNumEgoArrays; ++a)
       av["fmomp"][kNames[a]] = fmomp_detected_steps_[static_cast<std::size_t>(a)] / n;
+    if (crlb_) crlb_metrics_.addTo(summary);
   }
   nlohmann::ordered_json& t = (*summary)["timing_ms_per_step"];
   t["raytrace"] = raytrace_ms_ / n;
@@ -218,6 +232,7 @@ void TrackingRun::finish(nlohmann::ordered_json* summary, const std::string& end
     t["localization"] = localization_ms_ / n;
     if (config_.tracker.vochat_model.size() + config_.tracker.vpchat_model.size() > 0)
       t["nets"] = nets_ms_ / n;
+    if (crlb_) t["crlb"] = crlb_metrics_.msPerStep();
   }
 }
 

@@ -11,9 +11,11 @@
 
 #include "channel/PathSource.h"
 #include "channel/Scene.h"
+#include "channel/bounds/StepBound.h"
 #include "cosim/config/CosimConfig.h"
 #include "cosim/loop/ChannelErrors.h"
 #include "cosim/loop/ChannelStage.h"
+#include "cosim/loop/CrlbMetrics.h"
 #include "cosim/loop/OdometrySynthesizer.h"
 #include "cosim/loop/ReceiverLoop.h"
 #include "cosim/records/OutputFile.h"
@@ -57,6 +59,8 @@ class TrackingRun {
   TrajectoryRecord record_;
   OdometrySynthesizer odometry_;
   ChannelErrors channel_errors_;
+  std::optional<bounds::StepBoundCalculator> crlb_;  ///< metrics.crlb with the tracker
+  CrlbMetrics crlb_metrics_;
   std::optional<OutputFile> tracking_;  ///< tracking.csv, when the tracker runs
   std::vector<ChannelStepStats> stats_;
   std::vector<double> best_snr_db_;

@@ -18,14 +18,19 @@ EstimateErrors estimateErrors(const tracker::ReceiverOutput& r, const Eigen::Vec
   return e;
 }
 
-std::string trackingCsvHeader() {
-  return "step,selected_array,detected_paths,wls_ok,wls_x_m,wls_y_m,wls_error_m,clock_error_est_s,"
-         "clock_error_true_s,ekf_x_m,ekf_y_m,ekf_error_m,ukf_x_m,ukf_y_m,ukf_error_m,vochat_"
-         "heading_deg,vpchat_x_m,vpchat_y_m,vpchat_error_m,wls_reason\n";
+std::string trackingCsvHeader(bool crlb) {
+  return std::string(
+             "step,selected_array,detected_paths,wls_ok,wls_x_m,wls_y_m,wls_error_m,clock_error_"
+             "est_s,"
+             "clock_error_true_s,ekf_x_m,ekf_y_m,ekf_error_m,ukf_x_m,ukf_y_m,ukf_error_m,vochat_"
+             "heading_deg,vpchat_x_m,vpchat_y_m,vpchat_error_m,wls_reason") +
+         (crlb ? ",crlb_position_m,crlb_heading_deg,crlb_clock_ns,crlb_position_known_heading_m\n"
+               : "\n");
 }
 
 std::string trackingCsvRow(int step, const tracker::ReceiverOutput& r,
-                           const Eigen::Vector2d& true_xy_m, double true_clock_error_s) {
+                           const Eigen::Vector2d& true_xy_m, double true_clock_error_s,
+                           const bounds::StepBound* crlb) {
   const EstimateErrors e = estimateErrors(r, true_xy_m);
   std::string reason = r.wls_reason;  // a free text: keep the row's columns
   std::replace(reason.begin(), reason.end(), ',', ';');
@@ -39,7 +44,16 @@ std::string trackingCsvRow(int step, const tracker::ReceiverOutput& r,
       r.ukf_m.y(), e.ukf_m, vochat_deg, r.vpchat_m.x(), r.vpchat_m.y(), e.vpchat_m);
   if (n < 0 || n >= static_cast<int>(sizeof numbers))
     throw std::length_error("tracking.csv: a row's numbers do not fit 8192 characters");
-  return std::string(numbers, static_cast<std::size_t>(n)) + reason + "\n";
+  std::string row = std::string(numbers, static_cast<std::size_t>(n)) + reason;
+  if (crlb != nullptr) {
+    // Bounds are millimetres and below: six significant digits, not four decimals.
+    const bounds::PoseBound& b = crlb->pose;
+    char text[256];
+    std::snprintf(text, sizeof text, ",%.6g,%.6g,%.6g,%.6g", b.position_m,
+                  b.heading_rad * 180.0 / kPi, b.clock_s * 1e9, b.position_known_heading_m);
+    row += text;
+  }
+  return row + "\n";
 }
 
 }  // namespace canyon::cosim

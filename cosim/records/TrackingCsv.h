@@ -4,6 +4,7 @@
 
 #include <Eigen/Core>
 
+#include "channel/bounds/CrlbTypes.h"
 #include "tracker/pipeline/ReceiverPipeline.h"
 
 // tracking.csv (docs/outputs.md): one row per step, the receiver's estimates beside their errors
@@ -18,10 +19,14 @@ struct EstimateErrors {
 
 EstimateErrors estimateErrors(const tracker::ReceiverOutput& r, const Eigen::Vector2d& true_xy_m);
 
-/// The header line, with its newline.
-std::string trackingCsvHeader();
-/// One row, with its newline. `true_clock_error_s`: the clock error the radio applied.
+/// The header line, with its newline; with `crlb` (metrics.crlb) the bound's columns
+/// crlb_position_m, crlb_heading_deg, crlb_clock_ns, crlb_position_known_heading_m follow
+/// wls_reason (NaN where the step has no bound).
+std::string trackingCsvHeader(bool crlb = false);
+/// One row, with its newline. `true_clock_error_s`: the clock error the radio applied;
+/// `crlb`: the step's bound (truth side), whose columns are written when it is given.
 std::string trackingCsvRow(int step, const tracker::ReceiverOutput& r,
-                           const Eigen::Vector2d& true_xy_m, double true_clock_error_s);
+                           const Eigen::Vector2d& true_xy_m, double true_clock_error_s,
+                           const bounds::StepBound* crlb = nullptr);
 
 }  // namespace canyon::cosim

@@ -156,6 +156,57 @@ std::string groupName(int index) {
   return buf;
 }
 
+/// The group crlb/ (metrics.crlb), when some step has a bound: per step the pose bound and per
+/// array the bound of its reference path (docs/dataset.md).
+void writeCrlb(H5::Group& g, const TrajectoryRecord& r) {
+  if (std::none_of(r.steps.begin(), r.steps.end(),
+                   [](const TrajectoryStep& s) { return s.crlb.computed; }))
+    return;
+  const hsize_t T = r.steps.size(), A = kArrays;
+  std::vector<std::uint8_t> computed(T), path_los(T * A);
+  std::vector<double> position(T), heading(T), clock(T), known(T);
+  std::vector<std::int32_t> los_paths(T), reflection_paths(T);
+  std::vector<std::int8_t> path_index(T * A);
+  std::vector<double> delay(T * A), aoa_az(T * A), aoa_el(T * A), aod_az(T * A), aod_el(T * A);
+  for (hsize_t t = 0; t < T; ++t) {
+    const bounds::StepBound& b = r.steps[t].crlb;
+    computed[t] = b.computed;
+    position[t] = b.pose.position_m;
+    heading[t] = b.pose.heading_rad;
+    clock[t] = b.pose.clock_s;
+    known[t] = b.pose.position_known_heading_m;
+    los_paths[t] = b.pose.los_paths;
+    reflection_paths[t] = b.pose.reflection_paths;
+    for (hsize_t a = 0; a < A; ++a) {
+      const bounds::PathBound& p = b.reference_path[a];
+      const hsize_t i = t * A + a;
+      path_index[i] = b.reference_path_index[a];
+      path_los[i] = b.reference_path_los[a];
+      delay[i] = p.delay_s;
+      aoa_az[i] = p.aoa_az_rad;
+      aoa_el[i] = p.aoa_el_rad;
+      aod_az[i] = p.aod_az_rad;
+      aod_el[i] = p.aod_el_rad;
+    }
+  }
+  H5::Group c = createGroup(g, "crlb");
+  const Dims t1{T}, ta{T, A};
+  writeDataset(c, "computed", t1, computed);
+  writeDataset(c, "position_m", t1, position);
+  writeDataset(c, "heading_rad", t1, heading);
+  writeDataset(c, "clock_s", t1, clock);
+  writeDataset(c, "position_known_heading_m", t1, known);
+  writeDataset(c, "los_paths", t1, los_paths);
+  writeDataset(c, "reflection_paths", t1, reflection_paths);
+  writeDataset(c, "path_index", ta, path_index);
+  writeDataset(c, "path_los", ta, path_los);
+  writeDataset(c, "path_delay_s", ta, delay);
+  writeDataset(c, "path_aoa_az_rad", ta, aoa_az);
+  writeDataset(c, "path_aoa_el_rad", ta, aoa_el);
+  writeDataset(c, "path_aod_az_rad", ta, aod_az);
+  writeDataset(c, "path_aod_el_rad", ta, aod_el);
+}
+
 void writeRecord(H5::Group& parent, const TrajectoryRecord& r) {
   const hsize_t T = r.steps.size();
   const int N = r.num_paths;
@@ -283,6 +334,7 @@ void writeRecord(H5::Group& parent, const TrajectoryRecord& r) {
   writeDataset(g, "vochat_heading_rad", t1, vo_heading);
   writeDataset(g, "odometry_speed_mps", t1, odo_speed);
   writeDataset(g, "odometry_yaw_rate_rps", t1, odo_yaw);
+  writeCrlb(g, r);
 }
 
 // ----------------------------------------------------------------------------- reading
@@ -401,6 +453,52 @@ class Reader {
   std::string file_;
 };
 
+/// crlb/ of a record, when present (written by runs with metrics.crlb).
+void readCrlb(const Reader& in, const H5::Group& g, const std::string& path, TrajectoryRecord* r) {
+  if (!h5call(in.file(), path, [&] { return g.nameExists("crlb"); })) return;
+  const std::string c_path = path + "/crlb";
+  const H5::Group c = in.group(g, path, "crlb");
+  const hsize_t T = r->steps.size(), A = kArrays;
+  const Dims t1{T}, ta{T, A};
+  const auto computed = in.read<std::uint8_t>(c, c_path, "computed", t1);
+  const auto position = in.read<double>(c, c_path, "position_m", t1);
+  const auto heading = in.read<double>(c, c_path, "heading_rad", t1);
+  const auto clock = in.read<double>(c, c_path, "clock_s", t1);
+  const auto known = in.read<double>(c, c_path, "position_known_heading_m", t1);
+  const auto los_paths = in.read<std::int32_t>(c, c_path, "los_paths", t1);
+  const auto reflection_paths = in.read<std::int32_t>(c, c_path, "reflection_paths", t1);
+  const auto path_index = in.read<std::int8_t>(c, c_path, "path_index", ta);
+  const auto path_los = in.read<std::uint8_t>(c, c_path, "path_los", ta);
+  const auto delay = in.read<double>(c, c_path, "path_delay_s", ta);
+  const auto aoa_az = in.read<double>(c, c_path, "path_aoa_az_rad", ta);
+  const auto aoa_el = in.read<double>(c, c_path, "path_aoa_el_rad", ta);
+  const auto aod_az = in.read<double>(c, c_path, "path_aod_az_rad", ta);
+  const auto aod_el = in.read<double>(c, c_path, "path_aod_el_rad", ta);
+  for (hsize_t t = 0; t < T; ++t) {
+    bounds::StepBound& b = r->steps[t].crlb;
+    b.computed = computed[t] != 0;
+    b.pose.position_m = position[t];
+    b.pose.heading_rad = heading[t];
+    b.pose.clock_s = clock[t];
+    b.pose.position_known_heading_m = known[t];
+    b.pose.valid = std::isfinite(position[t]);
+    b.pose.los_paths = los_paths[t];
+    b.pose.reflection_paths = reflection_paths[t];
+    for (hsize_t a = 0; a < A; ++a) {
+      const hsize_t i = t * A + a;
+      bounds::PathBound& p = b.reference_path[a];
+      b.reference_path_index[a] = path_index[i];
+      b.reference_path_los[a] = path_los[i] != 0;
+      p.delay_s = delay[i];
+      p.aoa_az_rad = aoa_az[i];
+      p.aoa_el_rad = aoa_el[i];
+      p.aod_az_rad = aod_az[i];
+      p.aod_el_rad = aod_el[i];
+      p.valid = path_index[i] >= 0 && std::isfinite(delay[i]);
+    }
+  }
+}
+
 TrajectoryRecord readRecord(const Reader& in, const H5::Group& g, const std::string& path) {
   TrajectoryRecord r;
   r.index = static_cast<int>(in.attrInt(g, path, "index"));
@@ -515,6 +613,7 @@ TrajectoryRecord readRecord(const Reader& in, const H5::Group& g, const std::str
       }
     }
   }
+  readCrlb(in, g, path, &r);
   return r;
 }
 

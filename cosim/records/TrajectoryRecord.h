@@ -8,6 +8,7 @@
 #include <Eigen/Core>
 
 #include "channel/Path.h"
+#include "channel/bounds/CrlbTypes.h"
 #include "channel/radio/ArrayLayout.h"
 #include "tracker/ChannelEstimate.h"
 
@@ -35,6 +36,9 @@ struct TrajectoryStep {
   double true_clock_error_s = 0.0;               ///< receiver clock error the radio applied
   std::array<bool, radio::kNumEgoArrays> los{};  ///< a LOS path exists for the array
   channel::PathSet true_paths;                   ///< per array, as the path source gave them
+  /// Cramer-Rao bound of the step (metrics.crlb; docs/crlb.md): from the true paths and the
+  /// step's measurement model. `computed` false when it was not computed.
+  bounds::StepBound crlb;
 
   // --- the receiver's own view (no truth) ---
   /// Per array: F-MOMP's Z (N_est x 6, tracker::ZColumn; AoA local to the array, delay on the

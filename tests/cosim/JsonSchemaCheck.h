@@ -11,8 +11,9 @@
 
 // A validator for the subset of JSON Schema (draft-07) that docs/summary.schema.json uses:
 // type (a name or a list; "integer" = a whole number), enum (of strings), minimum, maximum,
-// required, properties, additionalProperties (true/false), $ref to "#/definitions/NAME".
-// Any other keyword is reported, so the schema cannot silently rely on what is not checked.
+// required, properties, additionalProperties (true/false or a schema), $ref to
+// "#/definitions/NAME". Any other keyword is reported, so the schema cannot silently rely on what
+// is not checked.
 namespace canyon::cosim::testing {
 
 using nlohmann::ordered_json;
@@ -100,6 +101,8 @@ inline void checkSchema(const ordered_json& schema, const ordered_json& value,
       checkSchema(*sub, v, root, path + "." + k, errors);
     } else if (additional && additional->is_boolean() && !additional->get<bool>()) {
       errors->push_back(path + ": key '" + k + "' is not in the schema");
+    } else if (additional && additional->is_object()) {
+      checkSchema(*additional, v, root, path + "." + k, errors);  // a schema for the others
     }
   }
 }

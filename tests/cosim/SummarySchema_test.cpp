@@ -50,8 +50,23 @@ const char* kFull = R"({
     "strong_paths": {"delay_ns": {"p50": 0.1, "p80": 41, "p95": 44}},
     "weak_paths": null},
   "track": {"no_fix_steps": 0, "losses": 2, "reacquisitions": 2},
+  "crlb": {
+    "position_m": {"p50": 2e-5, "p80": 6e-5, "p95": 1e-4, "mean": 4e-5},
+    "heading_deg": {"p50": 1e-5, "p80": 3e-5, "p95": 7e-5, "mean": 2e-5},
+    "clock_ns": {"p50": 7e-5, "p80": 2e-4, "p95": 3e-4, "mean": 1e-4},
+    "position_known_heading_m": null,
+    "delay_ns": {"p50": 6e-6, "p80": 3e-5, "p95": 2e-4, "mean": 4e-5},
+    "aoa_az_deg": {"p50": 8e-5, "p80": 4e-4, "p95": 4e-3, "mean": 1e-3},
+    "aoa_el_deg": {"p50": 6e-5, "p80": 3e-4, "p95": 4e-3, "mean": 1e-3},
+    "aod_az_deg": {"p50": 8e-5, "p80": 4e-4, "p95": 3e-3, "mean": 8e-4},
+    "aod_el_deg": {"p50": 6e-5, "p80": 3e-4, "p95": 2e-3, "mean": 4e-4},
+    "bounded_steps": 250, "unbounded_steps": 0, "reference_paths": 1000,
+    "los_reference_paths": 900},
+  "efficiency": {"wls": {"position": 2e4, "position_known_heading": 2.1e4},
+                 "ekf": {"position": 3e4, "heading": 4e4}, "vochat": {"heading": 5e3},
+                 "fused": {"position": 1e3}},
   "timing_ms_per_step": {"raytrace": 0.3, "radio": 1.7, "fmomp": 21.9, "localization": 0.04,
-                         "nets": 1.2, "sumo": 0.47, "driver": 0.004, "total": 26.5}
+                         "nets": 1.2, "crlb": 2.5, "sumo": 0.47, "driver": 0.004, "total": 26.5}
 })";
 
 class SummarySchema : public ::testing::Test {
@@ -103,6 +118,10 @@ TEST_F(SummarySchema, RejectsUnknownKeysWrongTypesAndMissingKeys) {
       {"negative error", R"("mean": 0.7)", R"("mean": -0.7)"},
       {"missing timing total", R"(, "total": 26.5)", ""},
       {"unknown timing stage", R"("nets": 1.2)", R"("gpu": 1.2)"},
+      {"unknown efficiency ratio", R"("heading": 5e3)", R"("speed": 5e3)"},
+      {"negative efficiency", R"("position": 1e3)", R"("position": -1e3)"},
+      {"missing crlb position",
+       R"("position_m": {"p50": 2e-5, "p80": 6e-5, "p95": 1e-4, "mean": 4e-5},)", ""},
   };
   for (const Case& c : cases) {
     std::string text = kFull;

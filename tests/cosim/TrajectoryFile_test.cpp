@@ -90,6 +90,29 @@ TrajectoryRecord syntheticRecord(int index, int num_steps, int num_paths, std::u
     s.vochat_heading_rad = u(rng);
     s.odometry_speed_mps = t == 0 ? kNaN : u(rng) + 16;
     s.odometry_yaw_rate_rps = t == 0 ? kNaN : u(rng) * 0.1;
+    if (index % 2 == 1 && t % 4 != 3) {  // the crlb group (metrics.crlb), some steps without
+      bounds::StepBound& b = s.crlb;
+      b.computed = true;
+      b.pose.valid = t % 5 != 0;
+      b.pose.position_m = b.pose.valid ? u(rng) * 1e-4 : kNaN;
+      b.pose.heading_rad = b.pose.valid ? u(rng) * 1e-6 : kNaN;
+      b.pose.clock_s = b.pose.valid ? u(rng) * 1e-13 : kNaN;
+      b.pose.position_known_heading_m = b.pose.valid ? u(rng) * 1e-4 : kNaN;
+      b.pose.los_paths = t % 4;
+      b.pose.reflection_paths = t % 7;
+      for (int a = 0; a < radio::kNumEgoArrays; ++a) {
+        if ((t + a) % 3 == 0) continue;  // no reference path
+        bounds::PathBound& p = b.reference_path[static_cast<std::size_t>(a)];
+        p.valid = true;
+        p.delay_s = u(rng) * 1e-14;
+        p.aoa_az_rad = u(rng) * 1e-6;
+        p.aoa_el_rad = u(rng) * 1e-6;
+        p.aod_az_rad = u(rng) * 1e-6;
+        p.aod_el_rad = u(rng) * 1e-6;
+        b.reference_path_index[static_cast<std::size_t>(a)] = static_cast<std::int8_t>(a + 1);
+        b.reference_path_los[static_cast<std::size_t>(a)] = a % 2 == 0;
+      }
+    }
     r.steps.push_back(std::move(s));
   }
   return r;
@@ -156,6 +179,26 @@ void expectSameRecord(const TrajectoryRecord& a, const TrajectoryRecord& b) {
     EXPECT_EQ(x.vochat_heading_rad, y.vochat_heading_rad);
     EXPECT_TRUE(same(x.odometry_speed_mps, y.odometry_speed_mps));
     EXPECT_TRUE(same(x.odometry_yaw_rate_rps, y.odometry_yaw_rate_rps));
+    EXPECT_EQ(x.crlb.computed, y.crlb.computed);
+    EXPECT_EQ(x.crlb.pose.valid, y.crlb.pose.valid);
+    EXPECT_TRUE(same(x.crlb.pose.position_m, y.crlb.pose.position_m));
+    EXPECT_TRUE(same(x.crlb.pose.heading_rad, y.crlb.pose.heading_rad));
+    EXPECT_TRUE(same(x.crlb.pose.clock_s, y.crlb.pose.clock_s));
+    EXPECT_TRUE(same(x.crlb.pose.position_known_heading_m, y.crlb.pose.position_known_heading_m));
+    EXPECT_EQ(x.crlb.pose.los_paths, y.crlb.pose.los_paths);
+    EXPECT_EQ(x.crlb.pose.reflection_paths, y.crlb.pose.reflection_paths);
+    EXPECT_EQ(x.crlb.reference_path_index, y.crlb.reference_path_index);
+    EXPECT_EQ(x.crlb.reference_path_los, y.crlb.reference_path_los);
+    for (int a_i = 0; a_i < radio::kNumEgoArrays; ++a_i) {
+      const bounds::PathBound& px = x.crlb.reference_path[static_cast<std::size_t>(a_i)];
+      const bounds::PathBound& py = y.crlb.reference_path[static_cast<std::size_t>(a_i)];
+      EXPECT_EQ(px.valid, py.valid) << "array " << a_i;
+      EXPECT_TRUE(same(px.delay_s, py.delay_s));
+      EXPECT_TRUE(same(px.aoa_az_rad, py.aoa_az_rad));
+      EXPECT_TRUE(same(px.aoa_el_rad, py.aoa_el_rad));
+      EXPECT_TRUE(same(px.aod_az_rad, py.aod_az_rad));
+      EXPECT_TRUE(same(px.aod_el_rad, py.aod_el_rad));
+    }
   }
 }
 
