@@ -84,7 +84,8 @@ TEST_F(SummarySchema, IsADraft07Schema) {
 }
 
 TEST_F(SummarySchema, CommittedRunAndImportSummariesAreValid) {
-  for (const char* f : {"/results/default-run/summary.json", "/results/ds1-import/summary.json"}) {
+  for (const char* f : {"/results/default-run/summary.json", "/results/ds1-import/summary.json",
+                        "/results/crlb/default-summary.json", "/results/crlb/ds1-summary.json"}) {
     const ordered_json summary = readJsonFile(std::string(CANYON_SOURCE_DIR) + f);
     const std::vector<std::string> errors = schemaErrors(schema_, summary);
     EXPECT_TRUE(errors.empty()) << f << ":\n" << joined(errors);
