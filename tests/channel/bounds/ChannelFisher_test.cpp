@@ -10,6 +10,7 @@
 #include "channel/radio/BeamPlan.h"
 #include "channel/radio/Constants.h"
 #include "channel/radio/RadioOptions.h"
+#include "channel/radio/RaisedCosinePulse.h"
 #include "channel/radio/Ura.h"
 #include "channel/synthesis/MeasurementSynthesizer.h"
 
@@ -193,6 +194,52 @@ TEST(ChannelFisher, DelayBoundOfOnePathIsTheClassicalFormula) {
     const double expected = 1.0 / (8.0 * kPi * kPi * b_rms2 * snr);
     // The 1001-tap window truncates the 1/d^2 tails of sinc'^2: about 0.1 %.
     EXPECT_NEAR(cov(0, 0) / expected, 1.0, 3e-3) << "tau = " << tau_samples << " T_s";
+  }
+}
+
+// The same set-up with the default raised cosine (beta = 0.4, 64 taps): the sampled model's
+// exact bound var(tau) = sigma^2 / (2 |c|^2 (sum f'^2 - (sum f f')^2 / sum f^2)), f_d =
+// f_p(d T_s - tau), with f' from central differences of f_p (not the code's derivative).
+TEST(ChannelFisher, DelayBoundOfOnePathIsTheSampledModelsClosedForm) {
+  radio::RadioOptions radio = quietRadio();
+  radio.num_taps = 64;
+  const ChannelFisher fisher(radio);
+  const radio::RaisedCosinePulse pulse(radio.sample_period_s, radio.rolloff);
+  radio::ArrayMeasurements m;
+  m.num_measurements = 1;
+  m.num_streams = 1;
+  m.num_pilots = radio.num_taps;
+  m.combiners_horizontal = m.combiners_vertical = Eigen::MatrixXcd::Ones(1, 1);
+  m.precoders_horizontal = m.precoders_vertical = Eigen::MatrixXcd::Ones(1, 1);
+  m.whitening = Eigen::MatrixXcd::Ones(1, 1);
+  radio::Measurements all;
+  all.delayed_pilots = Eigen::MatrixXcd::Identity(radio.num_taps, radio.num_taps);
+  all.sqrt_tx_power = 2.0;
+  all.noise_variance_w = 1e-12;
+  LocalPath p;
+  p.gain = std::polar(1e-6, -1.1);
+  for (double tau_samples : {30.0, 30.3, 30.5, 31.85}) {
+    p.delay_in_window_s = tau_samples * radio.sample_period_s;
+    const Eigen::MatrixXd j = fisher.fullInformation({p}, m, all);
+    const int idx[3] = {kDelay, 5, 6};
+    Eigen::Matrix3d sub;
+    for (int a = 0; a < 3; ++a)
+      for (int b = 0; b < 3; ++b) sub(a, b) = j(idx[a], idx[b]);
+    Eigen::MatrixXd cov;
+    ASSERT_TRUE(inverseInformation(sub, &cov));
+    double ff = 0.0, fd = 0.0, dd = 0.0;
+    const double h = 1e-4 * radio.sample_period_s;
+    for (int d = 0; d < radio.num_taps; ++d) {
+      const double t = d * radio.sample_period_s - p.delay_in_window_s;
+      const double f = pulse.value(t);
+      const double df = (pulse.value(t + h) - pulse.value(t - h)) / (2.0 * h);
+      ff += f * f;
+      fd += f * df;
+      dd += df * df;
+    }
+    const double c2 = std::norm(all.sqrt_tx_power * p.gain);
+    const double expected = all.noise_variance_w / (2.0 * c2 * (dd - fd * fd / ff));
+    EXPECT_NEAR(cov(0, 0) / expected, 1.0, 1e-6) << "tau = " << tau_samples << " T_s";
   }
 }
 
