@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <complex>
+#include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -322,6 +323,85 @@ TEST(ChannelFisher, VarianceHalvesWhenTheNoisePowerHalves) {
     EXPECT_NEAR(b.bounds[k].aod_az_rad / a.bounds[k].aod_az_rad, r, 1e-9);
     EXPECT_NEAR(b.bounds[k].aod_el_rad / a.bounds[k].aod_el_rad, r, 1e-9);
   }
+}
+
+// The bound is attained: the maximum-likelihood delay of one path (gain unknown, angles known)
+// from the synthesizer's noisy measurements, over 300 noise draws at an energy SNR of 40 dB, has
+// the variance the bound gives (a missing factor 2 in J or a wrong sigma^2 convention would be
+// a ratio of 2 or 1/2; the sampling error of the variance over 300 draws is about 8 %).
+TEST(ChannelFisher, MaximumLikelihoodDelayAttainsTheBound) {
+  radio::RadioOptions radio = quietRadio();
+  radio.add_noise = true;
+  radio.seed = 20261218;
+  radio::MeasurementSynthesizer synth(radio);
+  std::vector<Path> paths = {threePaths()[0]};
+  const radio::BeamPlan beams = plan(paths, synth.bs(), synth.layout(), 4);
+  const ChannelFisher fisher(radio);
+  // Scale the gain to an energy SNR of 1e4 over the step's samples.
+  radio::Measurements m = synthesize(synth, paths, beams);
+  std::vector<LocalPath> local =
+      ChannelFisher::localPaths(paths, 0, kHeading, kWindowStart, synth.bs(), synth.layout());
+  const double energy = fisher.compute(local, m.arrays[0], m).energy_snr[0];
+  paths[0].gain *= std::sqrt(1e4 / energy);
+  local[0].gain = paths[0].gain;
+  const Eigen::MatrixXd j = fisher.fullInformation(local, m.arrays[0], m);
+  const int idx[3] = {kDelay, 5, 6};
+  Eigen::Matrix3d sub;
+  for (int a = 0; a < 3; ++a)
+    for (int b = 0; b < 3; ++b) sub(a, b) = j(idx[a], idx[b]);
+  Eigen::MatrixXd cov;
+  ASSERT_TRUE(inverseInformation(sub, &cov));
+  const double bound_var = cov(0, 0);
+  // Concentrated likelihood |m(tau)^H y|^2 / ||m(tau)||^2, m the unit-gain mean.
+  LocalPath unit = local[0];
+  unit.gain = 1.0;
+  const auto score = [&](const Eigen::MatrixXcd& y, double tau) {
+    unit.delay_in_window_s = tau;
+    const Eigen::MatrixXcd mu = fisher.mean({unit}, m.arrays[0], m);
+    return std::norm((mu.conjugate().cwiseProduct(y)).sum()) / mu.squaredNorm();
+  };
+  const double tau0 = local[0].delay_in_window_s;
+  const int trials = 300;
+  double sum = 0.0, sum2 = 0.0;
+  for (int k = 0; k < trials; ++k) {
+    channel::PathSet set;
+    set[0] = paths;
+    std::array<radio::BeamPlan, radio::kNumEgoArrays> plans;
+    plans[0] = beams;
+    std::array<radio::ReceiveWindow, radio::kNumEgoArrays> windows;
+    windows.fill(radio::ReceiveWindow::at(kWindowStart));
+    radio::Measurements noisy;
+    ASSERT_TRUE(synth.synthesize(set, plans, windows, {k, 0.0, kHeading}, &noisy));
+    const Eigen::MatrixXcd& y = noisy.arrays[0].y_whitened;
+    // Golden-section search over +-0.05 T_s (about 15 bound standard deviations).
+    double lo = tau0 - 0.05e-9, hi = tau0 + 0.05e-9;
+    const double g = (std::sqrt(5.0) - 1.0) / 2.0;
+    double x1 = hi - g * (hi - lo), x2 = lo + g * (hi - lo);
+    double f1 = score(y, x1), f2 = score(y, x2);
+    for (int it = 0; it < 60; ++it) {
+      if (f1 > f2) {
+        hi = x2;
+        x2 = x1;
+        f2 = f1;
+        x1 = hi - g * (hi - lo);
+        f1 = score(y, x1);
+      } else {
+        lo = x1;
+        x1 = x2;
+        f1 = f2;
+        x2 = lo + g * (hi - lo);
+        f2 = score(y, x2);
+      }
+    }
+    const double e = 0.5 * (lo + hi) - tau0;
+    sum += e;
+    sum2 += e * e;
+  }
+  const double mean = sum / trials;
+  const double var = sum2 / trials - mean * mean;
+  EXPECT_LT(std::abs(mean), 4.0 * std::sqrt(bound_var / trials));  // unbiased
+  EXPECT_NEAR(var / bound_var, 1.0, 0.25) << "var " << var << " bound " << bound_var;
+  RecordProperty("variance_over_bound", std::to_string(var / bound_var));
 }
 
 TEST(ChannelFisher, WeakPathsAreLeftOutAndUnmeasuredArraysGiveNothing) {
