@@ -14,9 +14,11 @@ StepBoundCalculator::StepBoundCalculator(const radio::RadioOptions& radio, const
 StepBound StepBoundCalculator::compute(const radio::Measurements& measurements,
                                        const channel::PathSet& paths,
                                        const Eigen::Vector2d& center_m, double heading_rad,
-                                       double clock_error_s) const {
+                                       double clock_error_s, int num_threads) const {
   StepBound out;
   out.computed = true;
+  // The arrays are independent: each thread fills its own channels_[a].
+#pragma omp parallel for schedule(static, 1) num_threads(num_threads) if (num_threads > 1)
   for (int a = 0; a < radio::kNumEgoArrays; ++a) {
     const std::size_t ai = static_cast<std::size_t>(a);
     const radio::ArrayMeasurements& m = measurements.arrays[ai];
@@ -25,6 +27,9 @@ StepBound StepBoundCalculator::compute(const radio::Measurements& measurements,
     channels_[ai] =
         fisher_.compute(ChannelFisher::localPaths(paths[ai], a, heading_rad, t_off_s, bs_, layout_),
                         m, measurements);
+  }
+  for (int a = 0; a < radio::kNumEgoArrays; ++a) {
+    const std::size_t ai = static_cast<std::size_t>(a);
     // Reference path: the LOS when it has a bound, else the path with the most energy.
     const ArrayChannelFisher& ch = channels_[ai];
     int best = -1;

@@ -22,10 +22,11 @@ class StepBoundCalculator {
                       const ChannelFisherOptions& options = {});
 
   /// `measurements` of the step (beams, whitening, windows), its true paths, the true pose and
-  /// the receiver's true clock error (it places the paths in each window).
+  /// the receiver's true clock error (it places the paths in each window). The arrays run on
+  /// `num_threads` (>= 1) OpenMP threads; the result does not depend on it. Not re-entrant.
   StepBound compute(const radio::Measurements& measurements, const channel::PathSet& paths,
-                    const Eigen::Vector2d& center_m, double heading_rad,
-                    double clock_error_s) const;
+                    const Eigen::Vector2d& center_m, double heading_rad, double clock_error_s,
+                    int num_threads = 1) const;
 
   /// The per-array information of the last compute() (for inspection and tests).
   const std::array<ArrayChannelFisher, radio::kNumEgoArrays>& lastChannels() const {

@@ -110,7 +110,9 @@ void TrackingRun::step(const channel::TrafficSnapshot& snapshot) {
   if (!receiver_) return;
 
   if (crlb_) {
-    // Truth side: the bound of this step's measurements (their beams and windows).
+    // Truth side: the bound of this step's measurements (their beams and windows). One thread:
+    // over the arrays on 2 threads it took 7.6 instead of 2.5 ms per step (default run, on the
+    // loaded 2-core machine).
     const auto t0 = std::chrono::steady_clock::now();
     bounds::StepBound& b = record_.steps.back().crlb;
     b = crlb_->compute(channel_.measurements(), channel_.truePaths(), snapshot.ego.center_world_m,
