@@ -1,0 +1,346 @@
+#include "channel/bounds/ChannelFisher.h"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include "channel/bounds/FisherAlgebra.h"
+#include "channel/radio/Constants.h"
+
+namespace canyon::bounds {
+namespace {
+
+using cd = std::complex<double>;
+constexpr cd kJ{0.0, 1.0};
+
+/// d a(v) / dv = -j pi n a(v)_n: the element-wise factor.
+void steeringDerivative1d(const Eigen::VectorXcd& a, Eigen::VectorXcd* da) {
+  da->resize(a.size());
+  for (Eigen::Index n = 0; n < a.size(); ++n) (*da)[n] = -kJ * kPi * static_cast<double>(n) * a[n];
+}
+
+/// Spatial frequencies v = cos el sin az, u = sin el of a local direction and their
+/// derivatives with respect to (az, el).
+struct SpatialChain {
+  double v, u, dv_daz, dv_del, du_del;
+};
+SpatialChain spatialChain(const radio::Direction& d) {
+  const double ca = std::cos(d.az_rad), sa = std::sin(d.az_rad);
+  const double ce = std::cos(d.el_rad), se = std::sin(d.el_rad);
+  return {ce * sa, se, ce * ca, -se * sa, ce};
+}
+
+/// Beam responses of one array end over every beam b: f_b^H a(v, u) = (h_b^H a_h)(v_b^H a_v) and
+/// its derivatives with respect to az and el (chain through v, u).
+struct Responses {
+  Eigen::VectorXcd value, d_az, d_el;
+};
+Responses responses(const Eigen::MatrixXcd& horizontal, const Eigen::MatrixXcd& vertical,
+                    const radio::Direction& local) {
+  const SpatialChain s = spatialChain(local);
+  const Eigen::VectorXcd a_h = radio::steeringVector1d(s.v, static_cast<int>(horizontal.rows()));
+  const Eigen::VectorXcd a_v = radio::steeringVector1d(s.u, static_cast<int>(vertical.rows()));
+  Eigen::VectorXcd da_h, da_v;
+  steeringDerivative1d(a_h, &da_h);
+  steeringDerivative1d(a_v, &da_v);
+  const Eigen::VectorXcd h = horizontal.adjoint() * a_h, dh = horizontal.adjoint() * da_h;
+  const Eigen::VectorXcd v = vertical.adjoint() * a_v, dv = vertical.adjoint() * da_v;
+  Responses r;
+  r.value = h.cwiseProduct(v);
+  const Eigen::VectorXcd d_v = dh.cwiseProduct(v), d_u = h.cwiseProduct(dv);
+  r.d_az = s.dv_daz * d_v;
+  r.d_el = s.dv_del * d_v + s.du_del * d_u;
+  return r;
+}
+
+}  // namespace
+
+bool ChannelFisherOptions::IsValid(std::string* why) const {
+  if (!(min_path_energy_snr >= 0.0) || !std::isfinite(min_path_energy_snr)) {
+    if (why) *why = "min_path_energy_snr must be a finite number >= 0";
+    return false;
+  }
+  if (!(max_below_strongest_db > 0.0)) {
+    if (why) *why = "max_below_strongest_db must be > 0 (inf: keep every path)";
+    return false;
+  }
+  return true;
+}
+
+ChannelFisher::ChannelFisher(const radio::RadioOptions& radio, const ChannelFisherOptions& options)
+    : options_(options), pulse_(radio.sample_period_s, radio.rolloff), num_taps_(radio.num_taps) {
+  std::string why;
+  if (!options.IsValid(&why)) throw std::invalid_argument("ChannelFisherOptions: " + why);
+}
+
+std::vector<LocalPath> ChannelFisher::localPaths(const std::vector<channel::Path>& paths, int array,
+                                                 double heading_rad, double t_off_s,
+                                                 const radio::BsArray& bs,
+                                                 const radio::EgoArrayLayout& layout) {
+  std::vector<LocalPath> out;
+  out.reserve(paths.size());
+  for (const channel::Path& p : paths) {
+    LocalPath l;
+    l.gain = p.gain;
+    l.delay_in_window_s = p.delay_s - t_off_s;
+    l.aoa_local =
+        radio::egoLocalFromGlobal(layout, array, heading_rad, {p.aoa_az_rad, p.aoa_el_rad});
+    l.aod_local = radio::bsLocalFromGlobal(bs, {p.aod_az_rad, p.aod_el_rad});
+    out.push_back(l);
+  }
+  return out;
+}
+
+ChannelFisher::Atoms ChannelFisher::atoms(const std::vector<LocalPath>& paths,
+                                          const std::vector<int>& use,
+                                          const radio::ArrayMeasurements& m,
+                                          const radio::Measurements& all) const {
+  const int num_pairs = m.num_measurements, ns = m.num_streams, nq = m.num_pilots;
+  const Eigen::Index pair_cols = static_cast<Eigen::Index>(num_pairs) * ns;
+  if (m.combiners_horizontal.cols() != pair_cols || m.precoders_horizontal.cols() != pair_cols)
+    throw std::invalid_argument("ChannelFisher: the measurements carry no Kronecker factors");
+  const int num_paths = static_cast<int>(use.size());
+  Atoms out;
+  out.rx.resize(3 * num_paths, pair_cols);
+  out.tx.resize(3 * num_paths, pair_cols);
+  out.z.setZero(2 * static_cast<Eigen::Index>(num_paths) * ns, nq);
+  const double ts = pulse_.samplePeriod_s();
+  Eigen::Matrix<cd, Eigen::Dynamic, 3> rx(pair_cols, 3);
+  Eigen::Matrix<cd, Eigen::Dynamic, 3> whitened(ns, 3);
+  for (int k = 0; k < num_paths; ++k) {
+    const LocalPath& p = paths[static_cast<std::size_t>(use[static_cast<std::size_t>(k)])];
+    // Receive side: whitened L_m^{-1} W_m^H a_r and its angle derivatives.
+    const Responses r = responses(m.combiners_horizontal, m.combiners_vertical, p.aoa_local);
+    rx.col(0) = r.value;
+    rx.col(1) = r.d_az;
+    rx.col(2) = r.d_el;
+    for (int pm = 0; pm < num_pairs; ++pm) {
+      const Eigen::Index c = static_cast<Eigen::Index>(pm) * ns;
+      whitened.noalias() = m.whiteningInverse(pm) * rx.middleRows(c, ns);
+      out.rx.block(3 * k, c, 3, ns) = whitened.transpose();
+    }
+    // Transmit side: a_t^H F_m = conj(F_m^H a_t).
+    const Responses t = responses(m.precoders_horizontal, m.precoders_vertical, p.aod_local);
+    out.tx.row(3 * k) = t.value.conjugate().transpose();
+    out.tx.row(3 * k + 1) = t.d_az.conjugate().transpose();
+    out.tx.row(3 * k + 2) = t.d_el.conjugate().transpose();
+    // Pulse-delayed pilots Z and dZ / d(tau / T_s) = -T_s sum_d f_p'(d T_s - tau) S_d.
+    auto z = out.z.middleRows(2 * static_cast<Eigen::Index>(k) * ns, ns);
+    auto dz = out.z.middleRows((2 * static_cast<Eigen::Index>(k) + 1) * ns, ns);
+    for (int d = 0; d < num_taps_; ++d) {
+      const double td = d * ts - p.delay_in_window_s;
+      const auto s_d = all.delayed_pilots.middleRows(static_cast<Eigen::Index>(d) * ns, ns);
+      z += pulse_.value(td) * s_d;
+      dz -= (ts * pulse_.derivative(td)) * s_d;
+    }
+  }
+  return out;
+}
+
+Eigen::MatrixXd ChannelFisher::information(const std::vector<LocalPath>& paths,
+                                           const std::vector<int>& use, const Atoms& at,
+                                           const radio::ArrayMeasurements& m,
+                                           const radio::Measurements& all) const {
+  const int num_paths = static_cast<int>(use.size());
+  const int ns = m.num_streams;
+  // Six distinct derivative atoms per path (Im alpha is j times the Re alpha atom): tau,
+  // aoa_az, aoa_el, aod_az, aod_el, gain; each the outer product of a receive vector (kRx: r,
+  // dr/daz, dr/del) and a row (kTx: t, dt/daz, dt/del) times kZ (Z or dZ).
+  constexpr int kAtoms = 6;
+  constexpr int kRx[kAtoms] = {0, 1, 2, 0, 0, 0};
+  constexpr int kTx[kAtoms] = {0, 0, 0, 1, 2, 0};
+  constexpr int kZ[kAtoms] = {1, 0, 0, 0, 0, 0};
+  const int n = kAtoms * num_paths;
+  // Transmit-time atoms (t, Z), (t, dZ), (dt/daz, Z), (dt/del, Z): their Gram needs only
+  // K = conj(Z_all) Z_all^T (pilots and pulse, the same for every pair):
+  //   (t Z)^H-inner (t' Z') = conj(t) K t'^T.
+  constexpr int kYAtoms = 4;
+  constexpr int kYTx[kYAtoms] = {0, 0, 1, 2};
+  constexpr int kYZ[kYAtoms] = {0, 1, 0, 0};
+  int y_of_atom[kAtoms];
+  for (int a = 0; a < kAtoms; ++a)
+    for (int b = 0; b < kYAtoms; ++b)
+      if (kYTx[b] == kTx[a] && kYZ[b] == kZ[a]) y_of_atom[a] = b;
+  const int ny = kYAtoms * num_paths;
+  const Eigen::MatrixXcd k_all = at.z.conjugate() * at.z.transpose();
+  std::vector<int> xr(static_cast<std::size_t>(n)), yr(static_cast<std::size_t>(n));
+  for (int k = 0; k < num_paths; ++k)
+    for (int a = 0; a < kAtoms; ++a) {
+      xr[static_cast<std::size_t>(kAtoms * k + a)] = 3 * k + kRx[a];
+      yr[static_cast<std::size_t>(kAtoms * k + a)] = kYAtoms * k + y_of_atom[a];
+    }
+  // H(i, j) = sum_m (x_i^H x_j)(y_i^H y_j) = <D_i, D_j> of the unit-coefficient derivatives.
+  Eigen::MatrixXcd h = Eigen::MatrixXcd::Zero(n, n);
+  Eigen::MatrixXcd xg(3 * num_paths, 3 * num_paths), yg(ny, ny);
+  Eigen::MatrixXcd ku(k_all.rows(), ny);
+  for (int pm = 0; pm < m.num_measurements; ++pm) {
+    const Eigen::Index c = static_cast<Eigen::Index>(pm) * ns;
+    const auto xm = at.rx.middleCols(c, ns);
+    const auto tm = at.tx.middleCols(c, ns);
+    xg.noalias() = xm.conjugate() * xm.transpose();
+    for (int k = 0; k < num_paths; ++k)
+      for (int b = 0; b < kYAtoms; ++b)
+        ku.col(kYAtoms * k + b).noalias() =
+            k_all.middleCols((2 * static_cast<Eigen::Index>(k) + kYZ[b]) * ns, ns) *
+            tm.row(3 * k + kYTx[b]).transpose();
+    for (int k = 0; k < num_paths; ++k)
+      for (int a = 0; a < kYAtoms; ++a)
+        yg.row(kYAtoms * k + a).noalias() =
+            tm.row(3 * k + kYTx[a]).conjugate() *
+            ku.middleRows((2 * static_cast<Eigen::Index>(k) + kYZ[a]) * ns, ns);
+    for (int j = 0; j < n; ++j) {
+      const int xj = xr[static_cast<std::size_t>(j)], yj = yr[static_cast<std::size_t>(j)];
+      for (int i = 0; i <= j; ++i)
+        h(i, j) +=
+            xg(xr[static_cast<std::size_t>(i)], xj) * yg(yr[static_cast<std::size_t>(i)], yj);
+    }
+  }
+  // J = (2 / sigma^2) Re{conj(a_i) a_j H_ij}: a = c_l = sqrt(P_t) alpha_l for the geometric
+  // parameters, sqrt(P_t) for Re alpha and j sqrt(P_t) for Im alpha. Delay per second.
+  const int np = 7 * num_paths;
+  std::vector<int> atom(static_cast<std::size_t>(np));
+  std::vector<cd> coef(static_cast<std::size_t>(np));
+  std::vector<double> unit(static_cast<std::size_t>(np), 1.0);
+  const double s = all.sqrt_tx_power;
+  for (int k = 0; k < num_paths; ++k) {
+    const cd c = s * paths[static_cast<std::size_t>(use[static_cast<std::size_t>(k)])].gain;
+    for (int t = 0; t < 7; ++t) {
+      const std::size_t i = static_cast<std::size_t>(7 * k + t);
+      atom[i] = kAtoms * k + (t < 5 ? t : 5);
+      coef[i] = t < 5 ? c : (t == 5 ? cd(s, 0.0) : cd(0.0, s));
+    }
+    unit[static_cast<std::size_t>(7 * k + kDelay)] = 1.0 / pulse_.samplePeriod_s();
+  }
+  const double scale = 2.0 / all.noise_variance_w;
+  Eigen::MatrixXd j(np, np);
+  for (int b = 0; b < np; ++b)
+    for (int a = 0; a <= b; ++a) {
+      const int ia = atom[static_cast<std::size_t>(a)], ib = atom[static_cast<std::size_t>(b)];
+      const cd hab = ia <= ib ? h(ia, ib) : std::conj(h(ib, ia));
+      const double v = scale *
+                       std::real(std::conj(coef[static_cast<std::size_t>(a)]) *
+                                 coef[static_cast<std::size_t>(b)] * hab) *
+                       unit[static_cast<std::size_t>(a)] * unit[static_cast<std::size_t>(b)];
+      j(a, b) = v;
+      j(b, a) = v;
+    }
+  return j;
+}
+
+namespace {
+
+std::vector<int> allPaths(std::size_t n) {
+  std::vector<int> use(n);
+  for (std::size_t k = 0; k < n; ++k) use[k] = static_cast<int>(k);
+  return use;
+}
+
+}  // namespace
+
+Eigen::MatrixXd ChannelFisher::fullInformation(const std::vector<LocalPath>& paths,
+                                               const radio::ArrayMeasurements& m,
+                                               const radio::Measurements& all) const {
+  if (m.num_measurements == 0 || paths.empty())
+    return Eigen::MatrixXd::Zero(7 * static_cast<Eigen::Index>(paths.size()),
+                                 7 * static_cast<Eigen::Index>(paths.size()));
+  const std::vector<int> use = allPaths(paths.size());
+  return information(paths, use, atoms(paths, use, m, all), m, all);
+}
+
+Eigen::MatrixXcd ChannelFisher::mean(const std::vector<LocalPath>& paths,
+                                     const radio::ArrayMeasurements& m,
+                                     const radio::Measurements& all) const {
+  const int ns = m.num_streams, nq = m.num_pilots;
+  Eigen::MatrixXcd out =
+      Eigen::MatrixXcd::Zero(ns, static_cast<Eigen::Index>(m.num_measurements) * nq);
+  if (m.num_measurements == 0 || paths.empty()) return out;
+  const Atoms at = atoms(paths, allPaths(paths.size()), m, all);
+  for (std::size_t k = 0; k < paths.size(); ++k) {
+    const cd c = all.sqrt_tx_power * paths[k].gain;
+    const Eigen::Index ki = static_cast<Eigen::Index>(k);
+    const auto z = at.z.middleRows(2 * ki * ns, ns);
+    for (int pm = 0; pm < m.num_measurements; ++pm) {
+      const Eigen::Index col = static_cast<Eigen::Index>(pm) * ns;
+      out.middleCols(static_cast<Eigen::Index>(pm) * nq, nq).noalias() +=
+          c * at.rx.block(3 * ki, col, 1, ns).transpose() * (at.tx.block(3 * ki, col, 1, ns) * z);
+    }
+  }
+  return out;
+}
+
+ArrayChannelFisher ChannelFisher::compute(const std::vector<LocalPath>& paths,
+                                          const radio::ArrayMeasurements& m,
+                                          const radio::Measurements& all) const {
+  ArrayChannelFisher out;
+  out.bounds.assign(paths.size(), PathBound{});
+  out.energy_snr.assign(paths.size(), 0.0);
+  if (m.num_measurements == 0 || paths.empty()) return out;
+  const std::vector<int> every = allPaths(paths.size());
+  const Atoms at = atoms(paths, every, m, all);
+  // Energy of path l: |c_l|^2 sum_m ||r_{m,l}||^2 ||t_{m,l} Z_l||^2 / sigma^2, with
+  // ||t Z||^2 = t (Z Z^H) t^H.
+  const int ns = m.num_streams;
+  double strongest = 0.0;
+  for (std::size_t k = 0; k < paths.size(); ++k) {
+    const Eigen::Index ki = static_cast<Eigen::Index>(k);
+    const auto z = at.z.middleRows(2 * ki * ns, ns);
+    const Eigen::MatrixXcd zz = z * z.adjoint();
+    double e = 0.0;
+    for (int pm = 0; pm < m.num_measurements; ++pm) {
+      const Eigen::Index col = static_cast<Eigen::Index>(pm) * ns;
+      const auto t = at.tx.block(3 * ki, col, 1, ns);
+      e += at.rx.block(3 * ki, col, 1, ns).squaredNorm() * std::real((t * zz * t.adjoint())(0, 0));
+    }
+    e *= std::norm(all.sqrt_tx_power * paths[k].gain) / all.noise_variance_w;
+    out.energy_snr[k] = e;
+    strongest = std::max(strongest, e);
+  }
+  const double floor =
+      std::max(options_.min_path_energy_snr,
+               strongest * std::pow(10.0, -options_.max_below_strongest_db / 10.0));
+  std::vector<int> use;
+  for (std::size_t k = 0; k < paths.size(); ++k)
+    if (out.energy_snr[k] >= floor && out.energy_snr[k] > 0.0) use.push_back(static_cast<int>(k));
+  out.paths = use;
+  if (use.empty()) return out;
+  const int num_paths = static_cast<int>(use.size());
+  Atoms sub;
+  sub.rx.resize(3 * num_paths, at.rx.cols());
+  sub.tx.resize(3 * num_paths, at.tx.cols());
+  sub.z.resize(2 * static_cast<Eigen::Index>(num_paths) * ns, at.z.cols());
+  for (int k = 0; k < num_paths; ++k) {
+    const Eigen::Index from = use[static_cast<std::size_t>(k)];
+    sub.rx.middleRows(3 * k, 3) = at.rx.middleRows(3 * from, 3);
+    sub.tx.middleRows(3 * k, 3) = at.tx.middleRows(3 * from, 3);
+    sub.z.middleRows(2 * static_cast<Eigen::Index>(k) * ns, 2 * ns) =
+        at.z.middleRows(2 * from * ns, 2 * ns);
+  }
+  const Eigen::MatrixXd full = information(paths, use, sub, m, all);
+  // Geometric parameters first, the gains after: then the gains are the trailing nuisance.
+  const int geo = kNumPathParameters * num_paths;
+  Eigen::VectorXi order(7 * num_paths);
+  for (int k = 0; k < num_paths; ++k)
+    for (int t = 0; t < 7; ++t)
+      order[t < 5 ? kNumPathParameters * k + t : geo + 2 * k + (t - 5)] = 7 * k + t;
+  Eigen::MatrixXd permuted(7 * num_paths, 7 * num_paths);
+  for (int a = 0; a < 7 * num_paths; ++a)
+    for (int b = 0; b < 7 * num_paths; ++b) permuted(a, b) = full(order[a], order[b]);
+  if (!schurComplement(permuted, geo, &out.information)) return out;
+  Eigen::MatrixXd covariance;
+  if (!inverseInformation(out.information, &covariance)) return out;
+  for (int k = 0; k < num_paths; ++k) {
+    const auto sd = [&](int t) {
+      return std::sqrt(covariance(kNumPathParameters * k + t, kNumPathParameters * k + t));
+    };
+    PathBound& b = out.bounds[static_cast<std::size_t>(use[static_cast<std::size_t>(k)])];
+    b.valid = true;
+    b.delay_s = sd(kDelay);
+    b.aoa_az_rad = sd(kAoaAz);
+    b.aoa_el_rad = sd(kAoaEl);
+    b.aod_az_rad = sd(kAodAz);
+    b.aod_el_rad = sd(kAodEl);
+  }
+  return out;
+}
+
+}  // namespace canyon::bounds
