@@ -93,6 +93,29 @@ bool ImageMethodTracerOptions::IsValid(std::string* why) const {
     return bad("num_threads = " + std::to_string(num_threads) + " must be >= 0 (0 = default)");
   if (std::isnan(min_path_gain_db) || min_path_gain_db == std::numeric_limits<double>::infinity())
     return bad("min_path_gain_db must be a number of dB or -inf (off)");
+  if (!(tile_size_m > 0.05 && tile_size_m <= 20.0)) {
+    std::ostringstream msg;
+    msg << "tile_size_m = " << tile_size_m << " is out of range (0.05, 20] m";
+    return bad(msg.str());
+  }
+  for (const auto& [name, db] :
+       {std::pair<const char*, double>{"diffuse_min_gain_db", diffuse_min_gain_db},
+        {"diffraction_min_gain_db", diffraction_min_gain_db}}) {
+    if (!std::isfinite(db) || !(db < 0.0)) {
+      std::ostringstream msg;
+      msg << name << " = " << db << " must be a finite number of dB < 0";
+      return bad(msg.str());
+    }
+  }
+  if (diffuse_max_paths < 1 || diffuse_max_paths > 4096)
+    return bad("diffuse_max_paths = " + std::to_string(diffuse_max_paths) +
+               " is out of range [1, 4096]");
+  if (diffraction_max_paths < 1 || diffraction_max_paths > 4096)
+    return bad("diffraction_max_paths = " + std::to_string(diffraction_max_paths) +
+               " is out of range [1, 4096]");
+  std::string er_why;
+  if (!ground_scattering.IsValid(&er_why, "ground_scattering.")) return bad(er_why);
+  if (!vehicle_scattering.IsValid(&er_why, "vehicle_scattering.")) return bad(er_why);
   if (reflect_off_ground &&
       !materialOk(ground_material, *this, "ImageMethodTracerOptions.ground_material", why))
     return false;
@@ -129,6 +152,60 @@ ImageMethodTracer::ImageMethodTracer(Scene scene, radio::BsArray bs, radio::EgoA
   }
   ground_eta_ = eta_by_material_[static_cast<std::size_t>(options_.ground_material)];
   vehicle_eta_ = eta_by_material_[static_cast<std::size_t>(options_.vehicle_material)];
+
+  // Fresnel coefficients of a face, by value (no reference to this tracer).
+  const auto etas = eta_by_material_;
+  const std::complex<double> ground_eta = ground_eta_, vehicle_eta = vehicle_eta_;
+  auto fresnel = [etas, ground_eta, vehicle_eta](const Face& f, double cos_incidence) {
+    const std::complex<double> eta = f.kind == SurfaceKind::kGround ? ground_eta
+                                     : f.kind == SurfaceKind::kVehicle
+                                         ? vehicle_eta
+                                         : etas[static_cast<std::size_t>(f.material)];
+    return fresnelReflection(eta, cos_incidence);
+  };
+  if (options_.diffuse) {
+    for (int f = 0; f < scene_.numStaticFaces(); ++f) {
+      const Face& face = scene_.faces()[static_cast<std::size_t>(f)];
+      static_roughness_.push_back(erSpecularFactor(
+          faceScattering(scene_, face, options_.ground_scattering, options_.vehicle_scattering)));
+    }
+    vehicle_roughness_ = erSpecularFactor(options_.vehicle_scattering);
+    DiffuseSettings ds;
+    ds.wavelength_m = wavelength_m_;
+    ds.tile_size_m = options_.tile_size_m;
+    ds.two_hop = options_.diffuse_two_hop;
+    ds.tile_buildings = options_.reflect_off_buildings;
+    ds.tile_ground = options_.reflect_off_ground;
+    ds.tile_vehicles = options_.reflect_off_vehicles;
+    ds.ground = options_.ground_scattering;
+    ds.vehicle = options_.vehicle_scattering;
+    ds.bs_pattern = options_.bs_pattern;
+    ds.ego_pattern = options_.ego_pattern;
+    ds.min_power_linear =
+        std::max(min_power_linear_, std::pow(10.0, 0.1 * options_.diffuse_min_gain_db));
+    ds.max_paths = options_.diffuse_max_paths;
+    diffuse_ = std::make_unique<DiffuseScatterer>(scene_, bs_, ds, fresnel);
+  }
+  if (options_.diffraction) {
+    DiffractionSettings es;
+    es.wavelength_m = wavelength_m_;
+    es.building_edges = true;
+    es.vehicle_edges = true;
+    es.bs_pattern = options_.bs_pattern;
+    es.ego_pattern = options_.ego_pattern;
+    es.min_power_linear =
+        std::max(min_power_linear_, std::pow(10.0, 0.1 * options_.diffraction_min_gain_db));
+    es.max_paths = options_.diffraction_max_paths;
+    diffractor_ = std::make_unique<EdgeDiffractor>(scene_, bs_, es, fresnel);
+  }
+}
+
+double ImageMethodTracer::roughnessFactor(const Face& face, int face_index) const {
+  if (!options_.diffuse) return 1.0;
+  if (face.kind == SurfaceKind::kVehicle ||
+      face_index >= static_cast<int>(static_roughness_.size()))
+    return vehicle_roughness_;
+  return static_roughness_[static_cast<std::size_t>(face_index)];
 }
 
 std::complex<double> ImageMethodTracer::faceEta(const Face& face) const {
@@ -456,7 +533,13 @@ bool ImageMethodTracer::tracePath(const ImageNode& leaf, const Eigen::Vector3d& 
     if (i < k) {  // bounce i ends this segment
       const Face& f = faces[static_cast<std::size_t>(scratch->faces[static_cast<std::size_t>(i)])];
       const double cos_inc = std::clamp(-k_in.dot(f.normal_world), 0.0, 1.0);
-      reflectField(k_in, f.normal_world, fresnelReflection(faceEta(f), cos_inc), &field);
+      FresnelCoefficients gamma = fresnelReflection(faceEta(f), cos_inc);
+      if (options_.diffuse) {  // a rough face keeps sqrt(1 - S^2) of the specular field
+        const double r = roughnessFactor(f, scratch->faces[static_cast<std::size_t>(i)]);
+        gamma.te *= r;
+        gamma.tm *= r;
+      }
+      reflectField(k_in, f.normal_world, gamma, &field);
     }
   }
   // Received: projection on the receiver's vertical polarisation.
@@ -492,6 +575,7 @@ bool ImageMethodTracer::tracePath(const ImageNode& leaf, const Eigen::Vector3d& 
       const int f = scratch->faces[static_cast<std::size_t>(i)];
       inter.point_world_m = scratch->points[static_cast<std::size_t>(i)];
       inter.kind = faces[static_cast<std::size_t>(f)].kind;
+      inter.mechanism = InteractionKind::kReflection;
       inter.surface_id = f;
     } else {
       inter = Interaction{};
@@ -543,6 +627,8 @@ void ImageMethodTracer::traceArray(int array, const Eigen::Vector3d& rx, double 
     ++tested;
     if (tracePath(node, rx, rx_boresight_az_rad, &scratch, &path)) out->push_back(path);
   }
+  if (diffuse_) diffuse_->addPaths(scene_, array, rx, rx_boresight_az_rad, out);
+  if (diffractor_) diffractor_->addPaths(scene_, array, rx, rx_boresight_az_rad, out);
   // Strongest first; ties broken by delay then order, so the order is fully determined.
   std::sort(out->begin(), out->end(), [](const Path& a, const Path& b) {
     const double pa = std::norm(a.gain), pb = std::norm(b.gain);
@@ -567,6 +653,8 @@ void ImageMethodTracer::paths(const TrafficSnapshot& snapshot, PathSet* out) {
   for (const radio::RoofArray& a : layout_.arrays)
     rx_radius_m_ = std::max(rx_radius_m_, a.offset_vehicle_m.norm());
   rx_radius_m_ += 1e-6;
+  if (diffuse_) diffuse_->beginStep(scene_);
+  if (diffractor_) diffractor_->beginStep(scene_);
   collectFaces();
   [[maybe_unused]] const int threads = threadCount();
   buildImageTree(threads);

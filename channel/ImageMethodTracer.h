@@ -3,11 +3,15 @@
 #include <array>
 #include <complex>
 #include <limits>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include <Eigen/Core>
 
+#include "channel/DiffuseScattering.h"
+#include "channel/EdgeDiffraction.h"
+#include "channel/EffectiveRoughness.h"
 #include "channel/ElementPattern.h"
 #include "channel/Material.h"
 #include "channel/PathSource.h"
@@ -63,6 +67,31 @@ struct ImageMethodTracerOptions {
   /// takes well under 1 ms serially, and sweeps run many processes side by side), 0 = the
   /// OpenMP default (OMP_NUM_THREADS). >= 0. Results do not depend on it.
   int num_threads = 1;
+
+  // Diffuse scattering, effective-roughness model (DiffuseScattering.h); off by default.
+  /// Adds BS -> tile -> array paths (and BS -> specular bounce -> tile -> array), and scales
+  /// every specular reflection by sqrt(1 - S^2) of its face.
+  bool diffuse = false;
+  /// Tile edge, m, (0.05, 20]: 1 m at 73 GHz (docs/ray_tracer.md, "Tile size").
+  double tile_size_m = 1.0;
+  /// Also the two-hop diffuse paths BS -> specular bounce on a static face -> tile -> array.
+  bool diffuse_two_hop = true;
+  /// Diffuse paths with 20 log10 |gain| below this are dropped, dB, finite, < 0.
+  double diffuse_min_gain_db = -150.0;
+  /// Strongest diffuse paths kept per array, [1, 4096].
+  int diffuse_max_paths = 32;
+  /// ER parameters of the ground and of the vehicles (buildings: per material, or per polygon
+  /// in the scene file).
+  ScatteringParameters ground_scattering = defaultScattering(MaterialId::kConcrete);
+  ScatteringParameters vehicle_scattering = defaultScattering(MaterialId::kMetal);
+
+  // Edge diffraction, UTD (EdgeDiffraction.h); off by default.
+  /// Adds BS -> edge -> array paths at the buildings' and vehicles' convex edges.
+  bool diffraction = false;
+  /// Diffracted paths with 20 log10 |gain| below this are dropped, dB, finite, < 0.
+  double diffraction_min_gain_db = -150.0;
+  /// Strongest diffracted paths kept per array, [1, 4096].
+  int diffraction_max_paths = 16;
 
   /// Whether every field is in range; otherwise names the field and its range in `why`.
   bool IsValid(std::string* why) const;
@@ -157,6 +186,8 @@ class ImageMethodTracer final : public PathSource {
   bool tracePath(const ImageNode& leaf, const Eigen::Vector3d& rx_world_m,
                  double rx_boresight_az_rad, ArrayScratch* scratch, Path* path) const;
   std::complex<double> faceEta(const Face& face) const;
+  // sqrt(1 - S^2) of the face with diffuse on, else 1.
+  double roughnessFactor(const Face& face, int face_index) const;
 
   Scene scene_;
   radio::BsArray bs_;
@@ -167,6 +198,10 @@ class ImageMethodTracer final : public PathSource {
   std::array<std::complex<double>, kNumMaterials> eta_by_material_{};
   std::complex<double> ground_eta_{};
   std::complex<double> vehicle_eta_{};
+  std::vector<double> static_roughness_;  // sqrt(1 - S^2) per static face (diffuse on)
+  double vehicle_roughness_ = 1.0;
+  std::unique_ptr<DiffuseScatterer> diffuse_;
+  std::unique_ptr<EdgeDiffractor> diffractor_;
 
   // Per step.
   Eigen::Vector3d rx_centre_world_m_ = Eigen::Vector3d::Zero();  // sphere around the arrays

@@ -14,11 +14,22 @@ namespace canyon::channel {
 
 enum class SurfaceKind : std::uint8_t { kBuilding, kGround, kVehicle, kOther };
 
-/// One bounce of a path, in travel order from the BS.
+/// How a path interacts with a surface. Files written before the kinds existed (and imported
+/// paths) read as reflections.
+enum class InteractionKind : std::uint8_t {
+  kReflection = 0,   ///< specular reflection (image method)
+  kDiffraction = 1,  ///< edge diffraction (UTD, the point on the edge)
+  kDiffuse = 2,      ///< diffuse scattering off a tile (effective roughness, the tile centre)
+};
+
+/// One interaction of a path, in travel order from the BS.
 struct Interaction {
   Eigen::Vector3d point_world_m = Eigen::Vector3d::Zero();
   SurfaceKind kind = SurfaceKind::kOther;
-  int surface_id = -1;  ///< index of the face in the scene (or -1 when unknown, e.g. imported)
+  InteractionKind mechanism = InteractionKind::kReflection;
+  /// Index of the face in the scene (or -1 when unknown, e.g. imported). A diffracting edge
+  /// names one of its two faces (EdgeDiffraction.h).
+  int surface_id = -1;
 };
 
 inline constexpr int kMaxReflectionOrder = 3;
@@ -34,7 +45,7 @@ struct Path {
   double aod_el_rad = 0.0;
   double aoa_az_rad = 0.0;
   double aoa_el_rad = 0.0;
-  int order = 0;  ///< number of interactions, 0 = LOS
+  int order = 0;  ///< number of interactions (of any kind), 0 = LOS
   std::array<Interaction, kMaxReflectionOrder> interactions{};  ///< first `order` are valid
 };
 

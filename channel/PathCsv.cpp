@@ -71,6 +71,10 @@ void writePathsCsv(std::ostream& out, const PathSet& paths, const Scene* scene,
       for (int i = 0; i < p.order; ++i) {
         const Interaction& inter = p.interactions[static_cast<std::size_t>(i)];
         if (i > 0) row += '|';
+        // Reflections as before (files stay readable by older readers); other mechanisms
+        // prefixed: "diffuse>building:..." / "diffraction>vehicle:...".
+        if (inter.mechanism == InteractionKind::kDiffuse) row += "diffuse>";
+        if (inter.mechanism == InteractionKind::kDiffraction) row += "diffraction>";
         row += kindName(inter.kind);
         if (inter.kind != SurfaceKind::kGround && inter.surface_id >= 0) {
           row += ':';

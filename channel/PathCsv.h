@@ -13,6 +13,9 @@
 //   building:3@(120.000;-24.000;3.210)|ground@(125.000;-10.000;0.000)
 // With a scene the face's label is added after the id, in brackets:
 //   building:3[south_2/wall1]@(...), vehicle:57[veh4/left]@(...).
+// A reflection is written as above; a diffuse-scattering tile or a diffracting edge point is
+// prefixed by its mechanism: diffuse>building:3[...]@(...), diffraction>vehicle:57[...]@(...)
+// (readers: no prefix = reflection, as in files written before the mechanisms existed).
 // Numbers use '.' whatever the locale; no commas inside a field.
 namespace canyon::channel {
 

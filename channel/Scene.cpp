@@ -421,6 +421,16 @@ bool Scene::segmentHitsBlocker(const Eigen::Vector3d& a, const Eigen::Vector3d& 
 
 bool Scene::segmentBlocked(const Eigen::Vector3d& a, const Eigen::Vector3d& b, int face_a,
                            int face_b) const {
+  return segmentBlockedFrom(0, a, b, face_a, face_b);
+}
+
+bool Scene::segmentBlockedByVehicles(const Eigen::Vector3d& a, const Eigen::Vector3d& b, int face_a,
+                                     int face_b) const {
+  return segmentBlockedFrom(num_static_blockers_, a, b, face_a, face_b);
+}
+
+bool Scene::segmentBlockedFrom(int first_blocker, const Eigen::Vector3d& a,
+                               const Eigen::Vector3d& b, int face_a, int face_b) const {
   const Eigen::Vector3d d = b - a;
   const double length = d.norm();
   if (length <= 2.0 * kBlockedMarginM) return false;
@@ -435,7 +445,7 @@ bool Scene::segmentBlocked(const Eigen::Vector3d& a, const Eigen::Vector3d& b, i
     skip_b1 = faces_[static_cast<std::size_t>(face_b)].blocker_end;
   }
   const int n = static_cast<int>(blockers_.size());
-  for (int i = 0; i < n; ++i) {
+  for (int i = first_blocker; i < n; ++i) {
     if ((i >= skip_a0 && i < skip_a1) || (i >= skip_b0 && i < skip_b1)) continue;
     if (clipToBlocker(blockers_[static_cast<std::size_t>(i)], edges_.data(), a, d, t0, t1))
       return true;

@@ -1,11 +1,13 @@
 #pragma once
 
 #include <array>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include <Eigen/Core>
 
+#include "channel/EffectiveRoughness.h"
 #include "channel/Material.h"
 #include "channel/Path.h"
 #include "channel/TrafficSnapshot.h"
@@ -24,6 +26,9 @@ struct Building {
   std::vector<Eigen::Vector2d> footprint_world_m;
   double height_m = 10.0;
   MaterialId material = MaterialId::kConcrete;
+  /// Diffuse-scattering parameters of its walls and roof (scene file params scattering_*);
+  /// empty: defaultScattering(material).
+  std::optional<ScatteringParameters> scattering;
 };
 
 /// A planar reflector. Rectangles (building walls, vehicle sides and roofs) are exactly
@@ -121,6 +126,10 @@ class Scene {
   bool segmentBlocked(const Eigen::Vector3d& a_world_m, const Eigen::Vector3d& b_world_m,
                       int face_a, int face_b) const;
 
+  /// segmentBlocked against the vehicles' blockers only (the dynamic part).
+  bool segmentBlockedByVehicles(const Eigen::Vector3d& a_world_m, const Eigen::Vector3d& b_world_m,
+                                int face_a, int face_b) const;
+
   /// Whether the segment passes through the inside of blocker `blocker` (no exclusions).
   bool segmentHitsBlocker(const Eigen::Vector3d& a_world_m, const Eigen::Vector3d& b_world_m,
                           int blocker) const;
@@ -135,6 +144,8 @@ class Scene {
                       const Eigen::Vector3d& origin, const Eigen::Vector3d& axis_u, double length_u,
                       const Eigen::Vector3d& axis_v, double length_v, int blocker);
   static void finishFace(Face* face);
+  bool segmentBlockedFrom(int first_blocker, const Eigen::Vector3d& a_world_m,
+                          const Eigen::Vector3d& b_world_m, int face_a, int face_b) const;
 
   std::vector<Building> buildings_;
   std::vector<Face> faces_;

@@ -97,6 +97,9 @@ std::vector<Building> parseBuildingsXml(const std::string& xml_text,
                             " (shape needs >= 3 distinct points of a simple "
                             "polygon)");
     bool has_height = false;
+    // Diffuse-scattering overrides (EffectiveRoughness.h); unset: the material's defaults.
+    double er_s = std::nan(""), er_lambda = std::nan("");
+    double er_alpha_r = std::nan(""), er_alpha_i = std::nan("");
     for (const tinyxml2::XMLElement* param = poly->FirstChildElement("param"); param != nullptr;
          param = param->NextSiblingElement("param")) {
       const char* key = param->Attribute("key");
@@ -112,7 +115,30 @@ std::vector<Building> parseBuildingsXml(const std::string& xml_text,
         if (value == nullptr || !parseMaterial(value, &b.material))
           fail(source_name, where + ": unknown material '" + std::string(value ? value : "") +
                                 "' (allowed: " + allowedMaterialNames() + ")");
+      } else if (k == "scattering_s" || k == "scattering_lambda") {
+        double v = 0.0;
+        if (value == nullptr || !parseDouble(value, &v) || v < 0.0 || v > 1.0)
+          fail(source_name, where + ": param " + k + "='" + std::string(value ? value : "") +
+                                "' must be a number in [0, 1]");
+        (k == "scattering_s" ? er_s : er_lambda) = v;
+      } else if (k == "scattering_alpha_r" || k == "scattering_alpha_i") {
+        double v = 0.0;
+        if (value == nullptr || !parseDouble(value, &v) || v != std::floor(v) || v < 0.0 ||
+            v > kMaxLobeExponent)
+          fail(source_name, where + ": param " + k + "='" + std::string(value ? value : "") +
+                                "' must be an integer in [0, " + std::to_string(kMaxLobeExponent) +
+                                "]");
+        (k == "scattering_alpha_r" ? er_alpha_r : er_alpha_i) = v;
       }
+    }
+    if (!std::isnan(er_s) || !std::isnan(er_lambda) || !std::isnan(er_alpha_r) ||
+        !std::isnan(er_alpha_i)) {
+      ScatteringParameters er = defaultScattering(b.material);
+      if (!std::isnan(er_s)) er.s = er_s;
+      if (!std::isnan(er_lambda)) er.lambda = er_lambda;
+      if (!std::isnan(er_alpha_r)) er.alpha_r = static_cast<int>(er_alpha_r);
+      if (!std::isnan(er_alpha_i)) er.alpha_i = static_cast<int>(er_alpha_i);
+      b.scattering = er;
     }
     if (!has_height)
       fail(source_name,

@@ -3,6 +3,7 @@
 
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -121,6 +122,58 @@ TEST(SceneLoader, InlineTextErrors) {
                                  "x"),
                std::runtime_error);
   EXPECT_EQ(parseBuildingsXml("<additional/>", "x").size(), 0u);
+}
+
+// Diffuse-scattering parameters per polygon: read, defaulted from the material, validated.
+std::string polyWith(const std::string& params) {
+  return "<additional><poly id=\"tower\" shape=\"0,0 1,0 1,1\"><param key=\"height\" "
+         "value=\"3\"/>" +
+         params + "</poly></additional>";
+}
+
+std::string parseError(const std::string& xml) {
+  try {
+    parseBuildingsXml(xml, "town.poly.xml");
+  } catch (const std::runtime_error& e) {
+    return e.what();
+  }
+  ADD_FAILURE() << "no error for " << xml;
+  return "";
+}
+
+TEST(SceneLoader, ScatteringParametersOverrideTheMaterialDefaults) {
+  const std::vector<Building> none = parseBuildingsXml(polyWith(""), "x");
+  ASSERT_EQ(none.size(), 1u);
+  EXPECT_FALSE(none[0].scattering.has_value());
+  const std::vector<Building> some = parseBuildingsXml(
+      polyWith("<param key=\"scattering_s\" value=\"0.25\"/><param key=\"material\" "
+               "value=\"glass\"/><param key=\"scattering_lambda\" value=\"0.7\"/><param "
+               "key=\"scattering_alpha_i\" value=\"2\"/>"),
+      "x");
+  ASSERT_TRUE(some[0].scattering.has_value());
+  EXPECT_EQ(some[0].scattering->s, 0.25);
+  EXPECT_EQ(some[0].scattering->lambda, 0.7);
+  EXPECT_EQ(some[0].scattering->alpha_i, 2);
+  // Not given: the material's default (glass), whatever the order of the params.
+  EXPECT_EQ(some[0].scattering->alpha_r, defaultScattering(MaterialId::kGlass).alpha_r);
+}
+
+TEST(SceneLoader, ScatteringParameterErrorsNameFilePolygonKeyAndRange) {
+  struct Case {
+    std::string param, value, range;
+  } cases[] = {{"scattering_s", "1.2", "[0, 1]"},
+               {"scattering_s", "rough", "[0, 1]"},
+               {"scattering_lambda", "-0.5", "[0, 1]"},
+               {"scattering_alpha_r", "2.5", "integer in [0, 20]"},
+               {"scattering_alpha_i", "21", "integer in [0, 20]"}};
+  for (const Case& c : cases) {
+    const std::string msg =
+        parseError(polyWith("<param key=\"" + c.param + "\" value=\"" + c.value + "\"/>"));
+    EXPECT_NE(msg.find("town.poly.xml"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("'tower'"), std::string::npos) << msg;
+    EXPECT_NE(msg.find(c.param + "='" + c.value + "'"), std::string::npos) << msg;
+    EXPECT_NE(msg.find(c.range), std::string::npos) << msg;
+  }
 }
 
 }  // namespace

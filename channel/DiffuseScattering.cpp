@@ -1,0 +1,403 @@
+#include "channel/DiffuseScattering.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <string_view>
+#include <utility>
+
+#include <Eigen/Geometry>
+
+#include "channel/radio/Constants.h"
+
+namespace canyon::channel {
+namespace {
+
+constexpr double kFrontEpsM = 1e-9;
+constexpr int kPatchTiles = 4;  // patches of up to 4 x 4 tiles
+
+std::uint64_t splitmix64(std::uint64_t x) {
+  x += 0x9e3779b97f4a7c15ull;
+  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ull;
+  x = (x ^ (x >> 27)) * 0x94d049bb133111ebull;
+  return x ^ (x >> 31);
+}
+
+std::uint64_t combine(std::uint64_t h, std::uint64_t v) {
+  return splitmix64(h ^ (v + 0x9e3779b97f4a7c15ull + (h << 6) + (h >> 2)));
+}
+
+// FNV-1a: a stable hash of a vehicle id (std::hash is not specified across libraries).
+std::uint64_t hashString(std::string_view s) {
+  std::uint64_t h = 1469598103934665603ull;
+  for (char c : s) h = (h ^ static_cast<unsigned char>(c)) * 1099511628211ull;
+  return h;
+}
+
+double azimuthOf(const Eigen::Vector3d& u) {
+  return std::atan2(u.y(), u.x());
+}
+double elevationOf(const Eigen::Vector3d& u) {
+  return std::asin(std::clamp(u.z(), -1.0, 1.0));
+}
+
+double patternPeak(ElementPattern p) {
+  return p == ElementPattern::kIsotropic ? 1.0 : std::pow(10.0, 0.1 * k3gppMaxGainDbi);
+}
+
+double sideOf(const Face& f, const Eigen::Vector3d& p) {
+  return f.normal_world.dot(p) - f.plane_offset_m;
+}
+
+}  // namespace
+
+ScatteringParameters faceScattering(const Scene& scene, const Face& face,
+                                    const ScatteringParameters& ground,
+                                    const ScatteringParameters& vehicle) {
+  switch (face.kind) {
+    case SurfaceKind::kGround:
+      return ground;
+    case SurfaceKind::kVehicle:
+      return vehicle;
+    case SurfaceKind::kBuilding: {
+      const Building& b = scene.buildings()[static_cast<std::size_t>(face.owner)];
+      return b.scattering ? *b.scattering : defaultScattering(b.material);
+    }
+    case SurfaceKind::kOther:
+      break;
+  }
+  return defaultScattering(face.material);
+}
+
+DiffuseScatterer::DiffuseScatterer(const Scene& scene, const radio::BsArray& bs,
+                                   DiffuseSettings settings, const FresnelOfFace& fresnel)
+    : bs_(bs), settings_(std::move(settings)) {
+  bs_gain_max_ = patternPeak(settings_.bs_pattern);
+  rx_gain_max_ = patternPeak(settings_.ego_pattern);
+  const Eigen::Vector3d& tx = bs_.position_world_m;
+  const std::vector<Face>& faces = scene.faces();
+  const int num_static = scene.numStaticFaces();
+  // Static reflectors of the two-hop paths: the BS strictly in front.
+  std::vector<int> mirrors;
+  std::vector<Eigen::Vector3d> images;
+  if (settings_.two_hop) {
+    for (int f = 0; f < num_static; ++f) {
+      const Face& face = faces[static_cast<std::size_t>(f)];
+      const bool on =
+          face.kind == SurfaceKind::kGround ? settings_.tile_ground : settings_.tile_buildings;
+      const double side = sideOf(face, tx);
+      if (!on || side <= kFrontEpsM) continue;
+      mirrors.push_back(f);
+      images.push_back(tx - 2.0 * side * face.normal_world);
+    }
+  }
+  for (int g = 0; g < num_static; ++g) {
+    const Face& face = faces[static_cast<std::size_t>(g)];
+    const bool on =
+        face.kind == SurfaceKind::kGround ? settings_.tile_ground : settings_.tile_buildings;
+    if (!on) continue;
+    if (faceScattering(scene, face, settings_.ground, settings_.vehicle).s <= 0.0) continue;
+    tileFace(scene, g, &tile_centres_, &tile_areas_, &tile_ids_);
+    num_static_tiles_ += static_cast<int>(tile_centres_.size());
+    // Direct illumination, then one run per mirror, so that each run is one face and source.
+    const int direct_begin = static_cast<int>(static_.size());
+    for (std::size_t t = 0; t < tile_centres_.size(); ++t) {
+      const Eigen::Vector3d& c = tile_centres_[t];
+      if (sideOf(face, tx) <= kFrontEpsM) break;
+      if (scene.segmentBlocked(tx, c, -1, g)) continue;
+      Illumination ill;
+      if (illuminate(scene, g, c, tile_areas_[t], tile_ids_[t], tx, 1.0, -1, tx, &ill))
+        static_.push_back(ill);
+    }
+    appendPatches(static_, direct_begin, static_cast<int>(static_.size()), &static_patches_);
+    for (std::size_t m = 0; m < mirrors.size(); ++m) {
+      const int f = mirrors[m];
+      if (f == g) continue;
+      const Face& mirror = faces[static_cast<std::size_t>(f)];
+      const Eigen::Vector3d& image = images[m];
+      const ScatteringParameters mirror_er =
+          faceScattering(scene, mirror, settings_.ground, settings_.vehicle);
+      const int begin = static_cast<int>(static_.size());
+      for (std::size_t t = 0; t < tile_centres_.size(); ++t) {
+        const Eigen::Vector3d& c = tile_centres_[t];
+        if (sideOf(mirror, c) <= kFrontEpsM) continue;
+        const Eigen::Vector3d d = c - image;
+        const double den = mirror.normal_world.dot(d);
+        if (den <= 0.0) continue;
+        const double s = (mirror.plane_offset_m - mirror.normal_world.dot(image)) / den;
+        if (!(s > 0.0 && s < 1.0)) continue;
+        const Eigen::Vector3d p = image + s * d;
+        if (sideOf(face, p) <= kFrontEpsM) continue;
+        if (!scene.faceContains(f, p, 1e-9)) continue;
+        if (scene.segmentBlocked(tx, p, -1, f) || scene.segmentBlocked(p, c, f, g)) continue;
+        // Power reflected by the bounce for the BS's vertical polarisation: its TE part
+        // |Gamma_TE|^2 and its TM part |Gamma_TM|^2, and the roughness loss (1 - S^2).
+        const Eigen::Vector3d k = (p - tx).normalized();
+        const double cos_inc = std::clamp(-k.dot(mirror.normal_world), 0.0, 1.0);
+        const FresnelCoefficients gamma = fresnel(mirror, cos_inc);
+        Eigen::Vector3d e = Eigen::Vector3d::UnitZ() - k.z() * k;
+        e = e.norm() > 1e-9 ? e.normalized() : Eigen::Vector3d(1, 0, 0);
+        Eigen::Vector3d sv = k.cross(mirror.normal_world);
+        const double e_s2 = sv.norm() > 1e-12 ? std::pow(e.dot(sv.normalized()), 2) : 0.5;
+        const double reflected = std::norm(gamma.te) * e_s2 + std::norm(gamma.tm) * (1.0 - e_s2);
+        const double r = std::sqrt(reflected) * erSpecularFactor(mirror_er);
+        Illumination ill;
+        if (illuminate(scene, g, c, tile_areas_[t], combine(tile_ids_[t], 1000003ull + f), image, r,
+                       f, p, &ill))
+          static_.push_back(ill);
+      }
+      appendPatches(static_, begin, static_cast<int>(static_.size()), &static_patches_);
+    }
+  }
+}
+
+void DiffuseScatterer::tileFace(const Scene& scene, int face_index,
+                                std::vector<Eigen::Vector3d>* centres, std::vector<double>* areas,
+                                std::vector<std::uint64_t>* ids) const {
+  centres->clear();
+  areas->clear();
+  ids->clear();
+  const Face& face = scene.faces()[static_cast<std::size_t>(face_index)];
+  Eigen::Vector3d origin = face.origin_world_m;
+  double lu = face.length_u_m, lv = face.length_v_m;
+  std::uint64_t base = 0;
+  if (face.kind == SurfaceKind::kVehicle) {
+    base = combine(hashString(scene.vehicleId(face.owner)), 7919ull + face.local_index);
+  } else {
+    base = combine(0x7a11e5ull, static_cast<std::uint64_t>(face_index));
+  }
+  if (face.unbounded) {
+    // The ground: the buildings' bounding box plus a margin (or a square around the BS).
+    Eigen::Vector2d lo(bs_.position_world_m.x(), bs_.position_world_m.y()), hi = lo;
+    if (scene.buildings().empty()) {
+      lo -= Eigen::Vector2d::Constant(50.0);
+      hi += Eigen::Vector2d::Constant(50.0);
+    }
+    for (const Building& b : scene.buildings())
+      for (const Eigen::Vector2d& p : b.footprint_world_m) {
+        lo = lo.cwiseMin(p);
+        hi = hi.cwiseMax(p);
+      }
+    lo -= Eigen::Vector2d::Constant(settings_.ground_margin_m);
+    hi += Eigen::Vector2d::Constant(settings_.ground_margin_m);
+    origin = Eigen::Vector3d(lo.x(), lo.y(), 0.0);
+    lu = hi.x() - lo.x();
+    lv = hi.y() - lo.y();
+  }
+  const int nu = std::max(1, static_cast<int>(std::ceil(lu / settings_.tile_size_m - 1e-9)));
+  const int nv = std::max(1, static_cast<int>(std::ceil(lv / settings_.tile_size_m - 1e-9)));
+  const double du = lu / nu, dv = lv / nv;
+  const Eigen::Vector3d u = face.unbounded ? Eigen::Vector3d::UnitX() : face.axis_u_world;
+  const Eigen::Vector3d v = face.unbounded ? Eigen::Vector3d::UnitY() : face.axis_v_world;
+  // Roofs of the buildings, to drop ground tiles under a building.
+  std::vector<int> roofs;
+  if (face.unbounded)
+    for (int f = 0; f < scene.numStaticFaces(); ++f)
+      if (scene.faces()[static_cast<std::size_t>(f)].roof_of_building >= 0) roofs.push_back(f);
+  // Block order (kPatchTiles x kPatchTiles), so that consecutive tiles are neighbours.
+  for (int bj = 0; bj < nv; bj += kPatchTiles)
+    for (int bi = 0; bi < nu; bi += kPatchTiles)
+      for (int j = bj; j < std::min(nv, bj + kPatchTiles); ++j)
+        for (int i = bi; i < std::min(nu, bi + kPatchTiles); ++i) {
+          const Eigen::Vector3d c = origin + (i + 0.5) * du * u + (j + 0.5) * dv * v;
+          if (face.roof_of_building >= 0 && !scene.faceContains(face_index, c, 0.0)) continue;
+          bool under = false;
+          for (int r : roofs) {
+            const Eigen::Vector3d up(c.x(), c.y(),
+                                     scene.faces()[static_cast<std::size_t>(r)].origin_world_m.z());
+            if (scene.faceContains(r, up, 0.0)) {
+              under = true;
+              break;
+            }
+          }
+          if (under) continue;
+          centres->push_back(c);
+          areas->push_back(du * dv);
+          ids->push_back(combine(
+              base, static_cast<std::uint64_t>(j) * 1000003ull + static_cast<std::uint64_t>(i)));
+        }
+}
+
+bool DiffuseScatterer::illuminate(const Scene& scene, int face_index, const Eigen::Vector3d& c,
+                                  double area, std::uint64_t tile_id, const Eigen::Vector3d& source,
+                                  double source_amplitude, int bounce_face,
+                                  const Eigen::Vector3d& bounce, Illumination* out) const {
+  const Face& face = scene.faces()[static_cast<std::size_t>(face_index)];
+  const ScatteringParameters er = faceScattering(scene, face, settings_.ground, settings_.vehicle);
+  const Eigen::Vector3d d = c - source;
+  const double r_i = d.norm();
+  if (r_i < 1e-6 || er.s <= 0.0) return false;
+  const Eigen::Vector3d k_in = d / r_i;
+  const double cos_i = -k_in.dot(face.normal_world);
+  if (cos_i <= 0.0) return false;
+  const Eigen::Vector3d first = bounce_face >= 0 ? bounce : c;
+  const Eigen::Vector3d leave = (first - bs_.position_world_m).normalized();
+  const double g_bs = elementPowerGain(settings_.bs_pattern, azimuthOf(leave), elevationOf(leave),
+                                       bs_.boresight_az_world_rad);
+  // Degli-Esposti et al. 2007 eq. 3-4: E_s0^2 = (K S / (r_i r_s))^2 dA cos(theta_i) / F, F the
+  // lobe's integral over the half-space (here with the backscatter share).
+  double lobe_norm = er.lambda * erLobeIntegral(er.alpha_r, cos_i);
+  if (er.lambda < 1.0) lobe_norm += (1.0 - er.lambda) * erLobeIntegral(er.alpha_i, cos_i);
+  out->centre_m = c;
+  out->normal = face.normal_world;
+  out->specular_dir = k_in - 2.0 * k_in.dot(face.normal_world) * face.normal_world;
+  out->back_dir = -k_in;
+  out->first_point_m = first;
+  out->bounce_m = bounce;
+  out->amplitude = settings_.wavelength_m / (4.0 * kPi) *
+                   std::sqrt(area * er.s * er.s * cos_i / lobe_norm * g_bs) * source_amplitude /
+                   r_i;
+  out->incident_length_m = r_i;
+  out->phase_rad =
+      2.0 * kPi * static_cast<double>(combine(settings_.seed, tile_id) >> 11) * 0x1.0p-53;
+  out->lambda = er.lambda;
+  out->alpha_r = er.alpha_r;
+  out->alpha_i = er.alpha_i;
+  out->face = face_index;
+  out->bounce_face = bounce_face;
+  return true;
+}
+
+void DiffuseScatterer::appendPatches(const std::vector<Illumination>& ills, int begin, int end,
+                                     std::vector<Patch>* patches) const {
+  constexpr int kPerPatch = kPatchTiles * kPatchTiles;
+  for (int b = begin; b < end; b += kPerPatch) {
+    const int e = std::min(end, b + kPerPatch);
+    Eigen::Vector3d lo = ills[static_cast<std::size_t>(b)].centre_m, hi = lo;
+    Patch p;
+    for (int i = b; i < e; ++i) {
+      const Illumination& ill = ills[static_cast<std::size_t>(i)];
+      lo = lo.cwiseMin(ill.centre_m);
+      hi = hi.cwiseMax(ill.centre_m);
+      p.max_amplitude = std::max(p.max_amplitude, ill.amplitude);
+    }
+    p.centre_m = 0.5 * (lo + hi);
+    p.radius_m = 0.5 * (hi - lo).norm() + 1e-9;
+    const Illumination& first = ills[static_cast<std::size_t>(b)];
+    p.normal = first.normal;
+    p.offset = first.normal.dot(first.centre_m);
+    p.begin = b;
+    p.end = e;
+    patches->push_back(p);
+  }
+}
+
+void DiffuseScatterer::beginStep(const Scene& scene) {
+  dynamic_.clear();
+  dynamic_patches_.clear();
+  if (!settings_.tile_vehicles || settings_.vehicle.s <= 0.0) return;
+  const Eigen::Vector3d& tx = bs_.position_world_m;
+  const std::vector<Face>& faces = scene.faces();
+  for (int f = scene.numStaticFaces(); f < static_cast<int>(faces.size()); ++f) {
+    if (sideOf(faces[static_cast<std::size_t>(f)], tx) <= kFrontEpsM) continue;
+    tileFace(scene, f, &tile_centres_, &tile_areas_, &tile_ids_);
+    const int begin = static_cast<int>(dynamic_.size());
+    for (std::size_t t = 0; t < tile_centres_.size(); ++t) {
+      Illumination ill;
+      if (illuminate(scene, f, tile_centres_[t], tile_areas_[t], tile_ids_[t], tx, 1.0, -1, tx,
+                     &ill))
+        dynamic_.push_back(ill);
+    }
+    appendPatches(dynamic_, begin, static_cast<int>(dynamic_.size()), &dynamic_patches_);
+  }
+}
+
+void DiffuseScatterer::collect(const std::vector<Illumination>& ills,
+                               const std::vector<Patch>& patches, bool dynamic,
+                               const Eigen::Vector3d& rx, double threshold,
+                               std::vector<Candidate>* out) const {
+  for (const Patch& patch : patches) {
+    if (patch.normal.dot(rx) - patch.offset <= kFrontEpsM) continue;  // array behind the face
+    const double dist = std::max((rx - patch.centre_m).norm() - patch.radius_m, 1e-3);
+    const double bound = patch.max_amplitude / dist;
+    if (bound * bound * rx_gain_max_ < threshold) continue;
+    for (int i = patch.begin; i < patch.end; ++i) {
+      const Illumination& ill = ills[static_cast<std::size_t>(i)];
+      const Eigen::Vector3d d = rx - ill.centre_m;
+      const double r_s = d.norm();
+      const double a = ill.amplitude / r_s;
+      if (a * a * rx_gain_max_ < threshold) continue;
+      const Eigen::Vector3d u = d / r_s;
+      double shape = ill.lambda * erLobe(ill.alpha_r, u.dot(ill.specular_dir));
+      if (ill.lambda < 1.0) shape += (1.0 - ill.lambda) * erLobe(ill.alpha_i, u.dot(ill.back_dir));
+      const double power_bound = a * a * shape * rx_gain_max_;
+      if (power_bound < threshold) continue;
+      out->push_back({power_bound, dynamic ? -1 - i : i});
+    }
+  }
+}
+
+void DiffuseScatterer::addPaths(const Scene& scene, int array, const Eigen::Vector3d& rx,
+                                double rx_boresight_az_rad, std::vector<Path>* out) {
+  std::vector<Candidate>& cands = candidates_[static_cast<std::size_t>(array)];
+  cands.clear();
+  const double threshold = settings_.min_power_linear;
+  collect(static_, static_patches_, false, rx, threshold, &cands);
+  collect(dynamic_, dynamic_patches_, true, rx, threshold, &cands);
+  // Exact power with the element pattern, then strongest first (ties by index: deterministic).
+  for (Candidate& c : cands) {
+    const Illumination& ill = c.index >= 0 ? static_[static_cast<std::size_t>(c.index)]
+                                           : dynamic_[static_cast<std::size_t>(-1 - c.index)];
+    const Eigen::Vector3d back = (ill.centre_m - rx).normalized();
+    c.power = c.power / rx_gain_max_ *
+              elementPowerGain(settings_.ego_pattern, azimuthOf(back), elevationOf(back),
+                               rx_boresight_az_rad);
+  }
+  std::sort(cands.begin(), cands.end(), [](const Candidate& a, const Candidate& b) {
+    return a.power != b.power ? a.power > b.power : a.index < b.index;
+  });
+  const Eigen::Vector3d& tx = bs_.position_world_m;
+  int accepted = 0;
+  for (const Candidate& c : cands) {
+    if (accepted >= settings_.max_paths || c.power < threshold) break;
+    const bool dynamic = c.index < 0;
+    const Illumination& ill = dynamic ? dynamic_[static_cast<std::size_t>(-1 - c.index)]
+                                      : static_[static_cast<std::size_t>(c.index)];
+    // Blockage: the array side against everything; the BS side against the vehicles (static
+    // blockage of static tiles was tested at construction), or everything for vehicle tiles.
+    if (scene.segmentBlocked(ill.centre_m, rx, ill.face, -1)) continue;
+    if (dynamic) {
+      if (scene.segmentBlocked(tx, ill.centre_m, -1, ill.face)) continue;
+    } else if (ill.bounce_face >= 0) {
+      if (scene.segmentBlockedByVehicles(tx, ill.bounce_m, -1, ill.bounce_face) ||
+          scene.segmentBlockedByVehicles(ill.bounce_m, ill.centre_m, ill.bounce_face, ill.face))
+        continue;
+    } else if (scene.segmentBlockedByVehicles(tx, ill.centre_m, -1, ill.face)) {
+      continue;
+    }
+    const Eigen::Vector3d d = ill.centre_m - rx;
+    const double r_s = d.norm();
+    const Eigen::Vector3d aoa = d / r_s;
+    const Eigen::Vector3d aod = (ill.first_point_m - tx).normalized();
+    const double length = ill.incident_length_m + r_s;
+    const double phase =
+        -2.0 * kPi * std::fmod(length / settings_.wavelength_m, 1.0) + ill.phase_rad;
+    Path p;
+    p.gain = std::polar(std::sqrt(c.power), phase);
+    p.delay_s = length / kSpeedOfLight_mps;
+    p.aod_az_rad = azimuthOf(aod);
+    p.aod_el_rad = elevationOf(aod);
+    p.aoa_az_rad = azimuthOf(aoa);
+    p.aoa_el_rad = elevationOf(aoa);
+    const std::vector<Face>& faces = scene.faces();
+    int k = 0;
+    if (ill.bounce_face >= 0) {
+      Interaction& b = p.interactions[0];
+      b.point_world_m = ill.bounce_m;
+      b.kind = faces[static_cast<std::size_t>(ill.bounce_face)].kind;
+      b.mechanism = InteractionKind::kReflection;
+      b.surface_id = ill.bounce_face;
+      k = 1;
+    }
+    Interaction& t = p.interactions[static_cast<std::size_t>(k)];
+    t.point_world_m = ill.centre_m;
+    t.kind = faces[static_cast<std::size_t>(ill.face)].kind;
+    t.mechanism = InteractionKind::kDiffuse;
+    t.surface_id = ill.face;
+    p.order = k + 1;
+    out->push_back(p);
+    ++accepted;
+  }
+}
+
+}  // namespace canyon::channel
