@@ -14,7 +14,8 @@ namespace canyon::channel {
 namespace {
 
 constexpr double kFrontEpsM = 1e-9;
-constexpr int kPatchTiles = 4;  // patches of up to 4 x 4 tiles
+constexpr int kPatchTiles = 4;        // patches of up to 4 x 4 tiles
+constexpr int kPatchesPerBlock = 16;  // blocks of up to 16 patches
 
 std::uint64_t splitmix64(std::uint64_t x) {
   x += 0x9e3779b97f4a7c15ull;
@@ -109,7 +110,8 @@ DiffuseScatterer::DiffuseScatterer(const Scene& scene, const radio::BsArray& bs,
       if (illuminate(scene, g, c, tile_areas_[t], tile_ids_[t], tx, 1.0, -1, tx, &ill))
         static_.push_back(ill);
     }
-    appendPatches(static_, direct_begin, static_cast<int>(static_.size()), &static_patches_);
+    appendPatches(static_, direct_begin, static_cast<int>(static_.size()), &static_patches_,
+                  &static_blocks_);
     for (std::size_t m = 0; m < mirrors.size(); ++m) {
       const int f = mirrors[m];
       if (f == g) continue;
@@ -146,7 +148,8 @@ DiffuseScatterer::DiffuseScatterer(const Scene& scene, const radio::BsArray& bs,
                        f, p, &ill))
           static_.push_back(ill);
       }
-      appendPatches(static_, begin, static_cast<int>(static_.size()), &static_patches_);
+      appendPatches(static_, begin, static_cast<int>(static_.size()), &static_patches_,
+                    &static_blocks_);
     }
   }
 }
@@ -259,32 +262,64 @@ bool DiffuseScatterer::illuminate(const Scene& scene, int face_index, const Eige
 }
 
 void DiffuseScatterer::appendPatches(const std::vector<Illumination>& ills, int begin, int end,
-                                     std::vector<Patch>* patches) const {
+                                     std::vector<Patch>* patches,
+                                     std::vector<Patch>* blocks) const {
   constexpr int kPerPatch = kPatchTiles * kPatchTiles;
+  const int first_patch = static_cast<int>(patches->size());
   for (int b = begin; b < end; b += kPerPatch) {
     const int e = std::min(end, b + kPerPatch);
     Eigen::Vector3d lo = ills[static_cast<std::size_t>(b)].centre_m, hi = lo;
     Patch p;
+    p.min_incident_m = std::numeric_limits<double>::infinity();
     for (int i = b; i < e; ++i) {
       const Illumination& ill = ills[static_cast<std::size_t>(i)];
       lo = lo.cwiseMin(ill.centre_m);
       hi = hi.cwiseMax(ill.centre_m);
       p.max_amplitude = std::max(p.max_amplitude, ill.amplitude);
+      p.min_incident_m = std::min(p.min_incident_m, ill.incident_length_m);
     }
     p.centre_m = 0.5 * (lo + hi);
     p.radius_m = 0.5 * (hi - lo).norm() + 1e-9;
     const Illumination& first = ills[static_cast<std::size_t>(b)];
     p.normal = first.normal;
     p.offset = first.normal.dot(first.centre_m);
+    p.specular_dir = first.specular_dir;
+    p.back_dir = first.back_dir;
+    p.lambda = first.lambda;
+    p.alpha_r = first.alpha_r;
+    p.alpha_i = first.alpha_i;
     p.begin = b;
     p.end = e;
     patches->push_back(p);
+  }
+  const int last_patch = static_cast<int>(patches->size());
+  for (int b = first_patch; b < last_patch; b += kPatchesPerBlock) {
+    const int e = std::min(last_patch, b + kPatchesPerBlock);
+    Patch block = (*patches)[static_cast<std::size_t>(b)];
+    Eigen::Vector3d lo = block.centre_m, hi = lo;
+    for (int i = b; i < e; ++i) {
+      const Patch& p = (*patches)[static_cast<std::size_t>(i)];
+      lo = lo.cwiseMin(p.centre_m);
+      hi = hi.cwiseMax(p.centre_m);
+      block.max_amplitude = std::max(block.max_amplitude, p.max_amplitude);
+      block.min_incident_m = std::min(block.min_incident_m, p.min_incident_m);
+    }
+    block.centre_m = 0.5 * (lo + hi);
+    block.radius_m = 0.0;
+    for (int i = b; i < e; ++i) {
+      const Patch& p = (*patches)[static_cast<std::size_t>(i)];
+      block.radius_m = std::max(block.radius_m, (p.centre_m - block.centre_m).norm() + p.radius_m);
+    }
+    block.begin = b;
+    block.end = e;
+    blocks->push_back(block);
   }
 }
 
 void DiffuseScatterer::beginStep(const Scene& scene) {
   dynamic_.clear();
   dynamic_patches_.clear();
+  dynamic_blocks_.clear();
   if (!settings_.tile_vehicles || settings_.vehicle.s <= 0.0) return;
   const Eigen::Vector3d& tx = bs_.position_world_m;
   const std::vector<Face>& faces = scene.faces();
@@ -298,73 +333,154 @@ void DiffuseScatterer::beginStep(const Scene& scene) {
                      &ill))
         dynamic_.push_back(ill);
     }
-    appendPatches(dynamic_, begin, static_cast<int>(dynamic_.size()), &dynamic_patches_);
+    appendPatches(dynamic_, begin, static_cast<int>(dynamic_.size()), &dynamic_patches_,
+                  &dynamic_blocks_);
   }
 }
 
-void DiffuseScatterer::collect(const std::vector<Illumination>& ills,
-                               const std::vector<Patch>& patches, bool dynamic,
-                               const Eigen::Vector3d& rx, double threshold,
-                               std::vector<Candidate>* out) const {
-  for (const Patch& patch : patches) {
-    if (patch.normal.dot(rx) - patch.offset <= kFrontEpsM) continue;  // array behind the face
-    const double dist = std::max((rx - patch.centre_m).norm() - patch.radius_m, 1e-3);
-    const double bound = patch.max_amplitude / dist;
-    if (bound * bound * rx_gain_max_ < threshold) continue;
-    for (int i = patch.begin; i < patch.end; ++i) {
-      const Illumination& ill = ills[static_cast<std::size_t>(i)];
-      const Eigen::Vector3d d = rx - ill.centre_m;
-      const double r_s = d.norm();
-      const double a = ill.amplitude / r_s;
-      if (a * a * rx_gain_max_ < threshold) continue;
-      const Eigen::Vector3d u = d / r_s;
-      double shape = ill.lambda * erLobe(ill.alpha_r, u.dot(ill.specular_dir));
-      if (ill.lambda < 1.0) shape += (1.0 - ill.lambda) * erLobe(ill.alpha_i, u.dot(ill.back_dir));
-      const double power_bound = a * a * shape * rx_gain_max_;
-      if (power_bound < threshold) continue;
-      out->push_back({power_bound, dynamic ? -1 - i : i});
-    }
+double DiffuseScatterer::patchBound(const Patch& p, const Eigen::Vector3d& rx,
+                                    double rx_boresight_az_rad) const {
+  if (p.normal.dot(rx) - p.offset <= kFrontEpsM) return 0.0;  // the array behind the face
+  const Eigen::Vector3d d = rx - p.centre_m;
+  const double centre_dist = d.norm();
+  if (centre_dist < 1e-9) return std::numeric_limits<double>::infinity();
+  const double dist = std::max(centre_dist - p.radius_m, 1e-3);
+  const double a = p.max_amplitude / dist;
+  // Angular slack of the lobe: the array's direction varies across the patch by up to
+  // radius / dist, the specular (and back) directions by up to ~2 radius / r_i.
+  const double sin_eps = std::min(
+      1.0, p.radius_m / dist + 2.5 * p.radius_m / std::max(p.min_incident_m - p.radius_m, 1e-3));
+  const double cos_eps = std::sqrt(1.0 - sin_eps * sin_eps);
+  const Eigen::Vector3d u = d / centre_dist;
+  auto lobeBound = [&](const Eigen::Vector3d& axis, int alpha) {
+    const double c = u.dot(axis);
+    if (c >= cos_eps) return 1.0;
+    const double s = std::sqrt(std::max(0.0, 1.0 - c * c));
+    return erLobe(alpha, c * cos_eps + s * sin_eps);  // the lobe at psi - eps
+  };
+  double shape = p.lambda * lobeBound(p.specular_dir, p.alpha_r);
+  if (p.lambda < 1.0) shape += (1.0 - p.lambda) * lobeBound(p.back_dir, p.alpha_i);
+  // The element pattern decreases with |azimuth - boresight| and |elevation|: bound it by its
+  // value at the patch's nearest angles (its angular radius off the centre's direction).
+  double gain = rx_gain_max_;
+  if (settings_.ego_pattern != ElementPattern::kIsotropic) {
+    const double eps = std::asin(std::min(1.0, p.radius_m / dist));
+    const double az = std::remainder(std::atan2(-u.y(), -u.x()) - rx_boresight_az_rad, 2.0 * kPi);
+    const double el = std::asin(std::clamp(-u.z(), -1.0, 1.0));
+    const double az_near = std::max(0.0, std::abs(az) - eps);
+    const double el_near = std::max(0.0, std::abs(el) - eps);
+    gain = elementPowerGain(settings_.ego_pattern, rx_boresight_az_rad + az_near, el_near,
+                            rx_boresight_az_rad);
+  }
+  return a * a * shape * gain;
+}
+
+namespace {
+// Strongest first, ties by index: a total order, so the selection is deterministic.
+bool ranksAbove(double power_a, int index_a, double power_b, int index_b) {
+  return power_a != power_b ? power_a > power_b : index_a < index_b;
+}
+}  // namespace
+
+bool DiffuseScatterer::blocked(const Scene& scene, const Illumination& ill, bool dynamic,
+                               const Eigen::Vector3d& rx) const {
+  // The array side against every blocker; the BS side against the vehicles (the static
+  // blockage of static tiles was tested at construction), or everything for vehicle tiles.
+  const Eigen::Vector3d& tx = bs_.position_world_m;
+  if (scene.segmentBlocked(ill.centre_m, rx, ill.face, -1)) return true;
+  if (dynamic) return scene.segmentBlocked(tx, ill.centre_m, -1, ill.face);
+  if (ill.bounce_face >= 0)
+    return scene.segmentBlockedByVehicles(tx, ill.bounce_m, -1, ill.bounce_face) ||
+           scene.segmentBlockedByVehicles(ill.bounce_m, ill.centre_m, ill.bounce_face, ill.face);
+  return scene.segmentBlockedByVehicles(tx, ill.centre_m, -1, ill.face);
+}
+
+void DiffuseScatterer::scanPatch(const Scene& scene, const Patch& patch, bool dynamic,
+                                 const Eigen::Vector3d& rx, double rx_boresight_az_rad,
+                                 ArrayScratch* scratch) const {
+  const std::vector<Illumination>& ills = dynamic ? dynamic_ : static_;
+  std::vector<Candidate>& accepted = scratch->accepted;
+  const std::size_t k = static_cast<std::size_t>(settings_.max_paths);
+  for (int i = patch.begin; i < patch.end; ++i) {
+    const Illumination& ill = ills[static_cast<std::size_t>(i)];
+    const int index = dynamic ? -1 - i : i;
+    const bool full = accepted.size() >= k;
+    const double cut = std::max(settings_.min_power_linear, full ? accepted.back().power : 0.0);
+    const Eigen::Vector3d d = rx - ill.centre_m;
+    const double r_s = d.norm();
+    const double a = ill.amplitude / r_s;
+    if (a * a * rx_gain_max_ < cut) continue;
+    const Eigen::Vector3d u = d / r_s;
+    double shape = ill.lambda * erLobe(ill.alpha_r, u.dot(ill.specular_dir));
+    if (ill.lambda < 1.0) shape += (1.0 - ill.lambda) * erLobe(ill.alpha_i, u.dot(ill.back_dir));
+    const double bound = a * a * shape * rx_gain_max_;
+    if (bound < cut) continue;
+    const Eigen::Vector3d back = -u;  // from the array toward the tile
+    const double power = a * a * shape *
+                         elementPowerGain(settings_.ego_pattern, azimuthOf(back), elevationOf(back),
+                                          rx_boresight_az_rad);
+    if (power < settings_.min_power_linear) continue;
+    if (full && !ranksAbove(power, index, accepted.back().power, accepted.back().index)) continue;
+    if (blocked(scene, ill, dynamic, rx)) continue;
+    auto at = std::find_if(accepted.begin(), accepted.end(), [&](const Candidate& c) {
+      return ranksAbove(power, index, c.power, c.index);
+    });
+    accepted.insert(at, Candidate{power, index});
+    if (accepted.size() > k) accepted.pop_back();
   }
 }
 
 void DiffuseScatterer::addPaths(const Scene& scene, int array, const Eigen::Vector3d& rx,
                                 double rx_boresight_az_rad, std::vector<Path>* out) {
-  std::vector<Candidate>& cands = candidates_[static_cast<std::size_t>(array)];
-  cands.clear();
-  const double threshold = settings_.min_power_linear;
-  collect(static_, static_patches_, false, rx, threshold, &cands);
-  collect(dynamic_, dynamic_patches_, true, rx, threshold, &cands);
-  // Exact power with the element pattern, then strongest first (ties by index: deterministic).
-  for (Candidate& c : cands) {
-    const Illumination& ill = c.index >= 0 ? static_[static_cast<std::size_t>(c.index)]
-                                           : dynamic_[static_cast<std::size_t>(-1 - c.index)];
-    const Eigen::Vector3d back = (ill.centre_m - rx).normalized();
-    c.power = c.power / rx_gain_max_ *
-              elementPowerGain(settings_.ego_pattern, azimuthOf(back), elevationOf(back),
-                               rx_boresight_az_rad);
+  ArrayScratch& scratch = scratch_[static_cast<std::size_t>(array)];
+  std::vector<HeapItem>& heap = scratch.heap;
+  heap.clear();
+  scratch.accepted.clear();
+  const double floor = settings_.min_power_linear;
+  const std::size_t k = static_cast<std::size_t>(settings_.max_paths);
+  // Best first over blocks, then their patches, then the tiles: pop the largest bound; stop
+  // once max_paths unblocked paths are at least as strong as it (exact: no skipped tile could
+  // rank above them).
+  auto below = [](const HeapItem& a, const HeapItem& b) {  // heap order: a below b
+    return a.bound != b.bound ? a.bound < b.bound : a.key > b.key;
+  };
+  auto push = [&](const Patch& p, int index, bool dynamic, bool block) {
+    const double bound = patchBound(p, rx, rx_boresight_az_rad);
+    const double cut =
+        std::max(floor, scratch.accepted.size() >= k ? scratch.accepted.back().power : 0.0);
+    if (!(bound > 0.0) || bound < cut) return;
+    heap.push_back({bound, index * 4 + (dynamic ? 2 : 0) + (block ? 1 : 0)});
+    std::push_heap(heap.begin(), heap.end(), below);
+  };
+  for (std::size_t i = 0; i < static_blocks_.size(); ++i)
+    push(static_blocks_[i], static_cast<int>(i), false, true);
+  for (std::size_t i = 0; i < dynamic_blocks_.size(); ++i)
+    push(dynamic_blocks_[i], static_cast<int>(i), true, true);
+  while (!heap.empty()) {
+    std::pop_heap(heap.begin(), heap.end(), below);
+    const HeapItem top = heap.back();
+    heap.pop_back();
+    if (scratch.accepted.size() >= k && top.bound < scratch.accepted.back().power) break;
+    const int index = top.key / 4;
+    const bool dynamic = (top.key & 2) != 0;
+    const std::vector<Patch>& patches = dynamic ? dynamic_patches_ : static_patches_;
+    if ((top.key & 1) != 0) {
+      const Patch& block =
+          (dynamic ? dynamic_blocks_ : static_blocks_)[static_cast<std::size_t>(index)];
+      for (int p = block.begin; p < block.end; ++p)
+        push(patches[static_cast<std::size_t>(p)], p, dynamic, false);
+    } else {
+      scanPatch(scene, patches[static_cast<std::size_t>(index)], dynamic, rx, rx_boresight_az_rad,
+                &scratch);
+    }
   }
-  std::sort(cands.begin(), cands.end(), [](const Candidate& a, const Candidate& b) {
-    return a.power != b.power ? a.power > b.power : a.index < b.index;
-  });
+
   const Eigen::Vector3d& tx = bs_.position_world_m;
-  int accepted = 0;
-  for (const Candidate& c : cands) {
-    if (accepted >= settings_.max_paths || c.power < threshold) break;
+  const std::vector<Face>& faces = scene.faces();
+  for (const Candidate& c : scratch.accepted) {
     const bool dynamic = c.index < 0;
     const Illumination& ill = dynamic ? dynamic_[static_cast<std::size_t>(-1 - c.index)]
                                       : static_[static_cast<std::size_t>(c.index)];
-    // Blockage: the array side against everything; the BS side against the vehicles (static
-    // blockage of static tiles was tested at construction), or everything for vehicle tiles.
-    if (scene.segmentBlocked(ill.centre_m, rx, ill.face, -1)) continue;
-    if (dynamic) {
-      if (scene.segmentBlocked(tx, ill.centre_m, -1, ill.face)) continue;
-    } else if (ill.bounce_face >= 0) {
-      if (scene.segmentBlockedByVehicles(tx, ill.bounce_m, -1, ill.bounce_face) ||
-          scene.segmentBlockedByVehicles(ill.bounce_m, ill.centre_m, ill.bounce_face, ill.face))
-        continue;
-    } else if (scene.segmentBlockedByVehicles(tx, ill.centre_m, -1, ill.face)) {
-      continue;
-    }
     const Eigen::Vector3d d = ill.centre_m - rx;
     const double r_s = d.norm();
     const Eigen::Vector3d aoa = d / r_s;
@@ -379,24 +495,22 @@ void DiffuseScatterer::addPaths(const Scene& scene, int array, const Eigen::Vect
     p.aod_el_rad = elevationOf(aod);
     p.aoa_az_rad = azimuthOf(aoa);
     p.aoa_el_rad = elevationOf(aoa);
-    const std::vector<Face>& faces = scene.faces();
-    int k = 0;
+    int n = 0;
     if (ill.bounce_face >= 0) {
       Interaction& b = p.interactions[0];
       b.point_world_m = ill.bounce_m;
       b.kind = faces[static_cast<std::size_t>(ill.bounce_face)].kind;
       b.mechanism = InteractionKind::kReflection;
       b.surface_id = ill.bounce_face;
-      k = 1;
+      n = 1;
     }
-    Interaction& t = p.interactions[static_cast<std::size_t>(k)];
+    Interaction& t = p.interactions[static_cast<std::size_t>(n)];
     t.point_world_m = ill.centre_m;
     t.kind = faces[static_cast<std::size_t>(ill.face)].kind;
     t.mechanism = InteractionKind::kDiffuse;
     t.surface_id = ill.face;
-    p.order = k + 1;
+    p.order = n + 1;
     out->push_back(p);
-    ++accepted;
   }
 }
 

@@ -97,13 +97,29 @@ class DiffuseScatterer {
     Eigen::Vector3d centre_m;
     double radius_m = 0.0;
     double max_amplitude = 0.0;
+    double min_incident_m = 0.0;  // smallest r_i
     Eigen::Vector3d normal;
     double offset = 0.0;
+    Eigen::Vector3d specular_dir;  // of its first illumination
+    Eigen::Vector3d back_dir;
+    double lambda = 1.0;
+    int alpha_r = 0, alpha_i = 0;
     int begin = 0, end = 0;
   };
+  // A patch (or an accepted path) with an upper bound of (or its exact) power.
   struct Candidate {
     double power;
-    int index;  // into static_ (>= 0) or dynamic_ (-1 - i)
+    int index;  // patch: into static_patches_ (>= 0) or dynamic_patches_ (-1 - i);
+                // accepted: into static_ (>= 0) or dynamic_ (-1 - i)
+  };
+  // An entry of the best-first search: a block of patches or a patch, with its bound.
+  struct HeapItem {
+    double bound;
+    int key;  // index * 4 + dynamic * 2 + is_block
+  };
+  struct ArrayScratch {
+    std::vector<HeapItem> heap;
+    std::vector<Candidate> accepted;  // sorted by decreasing power, at most max_paths
   };
 
   void tileFace(const Scene& scene, int face, std::vector<Eigen::Vector3d>* centres,
@@ -111,11 +127,18 @@ class DiffuseScatterer {
   bool illuminate(const Scene& scene, int face, const Eigen::Vector3d& centre, double area,
                   std::uint64_t tile_id, const Eigen::Vector3d& source, double source_amplitude,
                   int bounce_face, const Eigen::Vector3d& bounce, Illumination* out) const;
+  // Patches of kPatchTiles^2 illuminations of the run [begin, end), and blocks of up to
+  // kPatchesPerBlock of those patches (a two-level hierarchy of bounding spheres).
   void appendPatches(const std::vector<Illumination>& ills, int begin, int end,
-                     std::vector<Patch>* patches) const;
-  void collect(const std::vector<Illumination>& ills, const std::vector<Patch>& patches,
-               bool dynamic, const Eigen::Vector3d& rx, double threshold,
-               std::vector<Candidate>* out) const;
+                     std::vector<Patch>* patches, std::vector<Patch>* blocks) const;
+  // Upper bound of the power any illumination of the patch delivers at rx (0: none).
+  double patchBound(const Patch& patch, const Eigen::Vector3d& rx,
+                    double rx_boresight_az_rad) const;
+  // Tests the illuminations of one patch, inserting the unblocked ones among the strongest.
+  void scanPatch(const Scene& scene, const Patch& patch, bool dynamic, const Eigen::Vector3d& rx,
+                 double rx_boresight_az_rad, ArrayScratch* scratch) const;
+  bool blocked(const Scene& scene, const Illumination& ill, bool dynamic,
+               const Eigen::Vector3d& rx) const;
 
   const radio::BsArray bs_;
   const DiffuseSettings settings_;
@@ -123,14 +146,16 @@ class DiffuseScatterer {
   int num_static_tiles_ = 0;
   std::vector<Illumination> static_;
   std::vector<Patch> static_patches_;
+  std::vector<Patch> static_blocks_;
   std::vector<Illumination> dynamic_;
   std::vector<Patch> dynamic_patches_;
+  std::vector<Patch> dynamic_blocks_;
   // Scratch: per step (beginStep), and per array (addPaths of different arrays may run
   // concurrently).
   std::vector<Eigen::Vector3d> tile_centres_;
   std::vector<double> tile_areas_;
   std::vector<std::uint64_t> tile_ids_;
-  std::array<std::vector<Candidate>, radio::kNumEgoArrays> candidates_;
+  std::array<ArrayScratch, radio::kNumEgoArrays> scratch_;
 };
 
 }  // namespace canyon::channel

@@ -67,13 +67,6 @@ ScatteringParameters defaultScattering(MaterialId material) {
   return p;
 }
 
-double erLobe(int alpha, double cos_psi) {
-  const double base = 0.5 * (1.0 + std::clamp(cos_psi, -1.0, 1.0));
-  double out = 1.0;
-  for (int i = 0; i < alpha; ++i) out *= base;
-  return out;
-}
-
 double erLobeIntegral(int alpha, double cos_theta_i) {
   const double c = std::clamp(cos_theta_i, 0.0, 1.0);
   const double sin2 = 1.0 - c * c;

@@ -39,8 +39,14 @@ struct ScatteringParameters {
 /// The documented defaults per material (docs/ray_tracer.md, "Diffuse scattering").
 ScatteringParameters defaultScattering(MaterialId material);
 
-/// ((1 + cos_psi) / 2)^alpha, the ER lobe shape.
-double erLobe(int alpha, double cos_psi);
+/// ((1 + cos_psi) / 2)^alpha, the ER lobe shape (inline: the tracer's inner loop).
+inline double erLobe(int alpha, double cos_psi) {
+  const double c = cos_psi < -1.0 ? -1.0 : (cos_psi > 1.0 ? 1.0 : cos_psi);
+  const double base = 0.5 * (1.0 + c);
+  double out = 1.0;
+  for (int i = 0; i < alpha; ++i) out *= base;
+  return out;
+}
 
 /// F(alpha, theta_i) = integral over the front half-space of ((1 + cos psi) / 2)^alpha d Omega,
 /// psi the angle from a lobe axis at theta_i from the normal. Closed form of Degli-Esposti et

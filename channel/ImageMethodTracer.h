@@ -125,6 +125,8 @@ class ImageMethodTracer final : public PathSource {
   const radio::EgoArrayLayout& layout() const { return layout_; }
   const ImageMethodTracerOptions& options() const { return options_; }
   const TraceStats& lastStats() const { return stats_; }
+  /// The diffuse scatterer (null unless options.diffuse).
+  const DiffuseScatterer* diffuseScatterer() const { return diffuse_.get(); }
   double wavelength_m() const { return wavelength_m_; }
 
  private:

@@ -76,6 +76,65 @@ BENCHMARK(BM_TraceStep)
     ->Args({2, 1, 200})
     ->Unit(benchmark::kMicrosecond);
 
+// Diffuse scattering and edge diffraction on top of specular order 2. Args: diffuse, diffraction,
+// vehicles, tile size in cm. Counters: paths per array, static tiles and illuminations.
+void BM_TraceStepFeatures(benchmark::State& state) {
+  ImageMethodTracerOptions options;
+  options.max_order = 2;
+  options.num_threads = 1;
+  options.diffuse = state.range(0) != 0;
+  options.diffraction = state.range(1) != 0;
+  options.tile_size_m = 0.01 * static_cast<double>(state.range(3));
+  ImageMethodTracer tracer(canyonScene(), canyon::radio::BsArray{}, canyon::radio::EgoArrayLayout{},
+                           options);
+  const TrafficSnapshot snap = defaultSnapshot(static_cast<int>(state.range(2)));
+  PathSet paths;
+  tracer.paths(snap, &paths);
+  for (auto _ : state) {
+    tracer.paths(snap, &paths);
+    benchmark::DoNotOptimize(paths[0].data());
+  }
+  state.counters["vehicles"] = static_cast<double>(snap.others.size());
+  int total = 0;
+  for (const auto& p : paths) total += static_cast<int>(p.size());
+  state.counters["paths_per_array"] = total / 4.0;
+  if (const auto* d = tracer.diffuseScatterer()) {
+    state.counters["static_tiles"] = d->numStaticTiles();
+    state.counters["illuminations"] = d->numStaticIlluminations();
+    state.counters["vehicle_illuminations"] = d->numVehicleIlluminations();
+  }
+}
+BENCHMARK(BM_TraceStepFeatures)
+    ->ArgNames({"diffuse", "diffraction", "vehicles", "tile_cm"})
+    ->Args({0, 0, 50, 100})
+    ->Args({1, 0, 50, 100})
+    ->Args({0, 1, 50, 100})
+    ->Args({1, 1, 0, 100})
+    ->Args({1, 1, 25, 100})
+    ->Args({1, 1, 50, 100})
+    ->Args({1, 1, 50, 50})
+    ->Args({1, 1, 50, 200})
+    ->Unit(benchmark::kMicrosecond);
+
+// Construction with diffuse on (static tiles, BS-side visibility, two-hop illuminations), per
+// tile size in cm: paid once per run.
+void BM_DiffuseSetup(benchmark::State& state) {
+  ImageMethodTracerOptions options;
+  options.diffuse = true;
+  options.tile_size_m = 0.01 * static_cast<double>(state.range(0));
+  for (auto _ : state) {
+    ImageMethodTracer tracer(canyonScene(), canyon::radio::BsArray{},
+                             canyon::radio::EgoArrayLayout{}, options);
+    benchmark::DoNotOptimize(&tracer);
+  }
+}
+BENCHMARK(BM_DiffuseSetup)
+    ->ArgName("tile_cm")
+    ->Arg(50)
+    ->Arg(100)
+    ->Arg(200)
+    ->Unit(benchmark::kMillisecond);
+
 // Paths per array over 40 steps (ego x = 100..178 m, fresh traffic each step): the median.
 void BM_PathCountSweep(benchmark::State& state) {
   ImageMethodTracerOptions options;

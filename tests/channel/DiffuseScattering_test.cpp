@@ -238,6 +238,41 @@ TEST(DiffuseScattering, KindsAreTaggedAndEveryInteractionLiesOnItsFace) {
   EXPECT_GT(counts[2], 0);
 }
 
+std::vector<const Path*> diffusePaths(const std::vector<Path>& paths) {
+  std::vector<const Path*> out;
+  for (const Path& p : paths)
+    if (p.interactions[static_cast<std::size_t>(std::max(p.order - 1, 0))].mechanism ==
+            InteractionKind::kDiffuse &&
+        p.order > 0)
+      out.push_back(&p);
+  return out;
+}
+
+TEST(DiffuseScattering, PrunedSelectionEqualsTheStrongestOfAllTiles) {
+  // The best-first search over bounded patches must keep exactly the max_paths strongest
+  // unblocked tiles: compare with the strongest of (nearly) every tile above the floor.
+  ImageMethodTracerOptions few;
+  few.diffuse = true;
+  few.diffuse_max_paths = 16;
+  ImageMethodTracerOptions all = few;
+  all.diffuse_max_paths = 4096;
+  ImageMethodTracer a(canyon(), radio::BsArray{}, radio::EgoArrayLayout{}, few);
+  ImageMethodTracer b(canyon(), radio::BsArray{}, radio::EgoArrayLayout{}, all);
+  PathSet pa, pb;
+  a.paths(canyonSnapshot(140.0), &pa);
+  b.paths(canyonSnapshot(140.0), &pb);
+  for (int k = 0; k < radio::kNumEgoArrays; ++k) {
+    const std::vector<const Path*> x = diffusePaths(pa[static_cast<std::size_t>(k)]);
+    const std::vector<const Path*> y = diffusePaths(pb[static_cast<std::size_t>(k)]);
+    ASSERT_EQ(x.size(), 16u);
+    ASSERT_GT(y.size(), x.size());
+    for (std::size_t i = 0; i < x.size(); ++i) {
+      EXPECT_EQ(x[i]->gain, y[i]->gain) << "array " << k << " rank " << i;
+      EXPECT_EQ(x[i]->delay_s, y[i]->delay_s);
+    }
+  }
+}
+
 TEST(DiffuseScattering, SameResultsWithOneAndTwoThreads) {
   ImageMethodTracerOptions o;
   o.diffuse = true;
