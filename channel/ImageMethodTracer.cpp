@@ -93,9 +93,9 @@ bool ImageMethodTracerOptions::IsValid(std::string* why) const {
     return bad("num_threads = " + std::to_string(num_threads) + " must be >= 0 (0 = default)");
   if (std::isnan(min_path_gain_db) || min_path_gain_db == std::numeric_limits<double>::infinity())
     return bad("min_path_gain_db must be a number of dB or -inf (off)");
-  if (!(tile_size_m > 0.05 && tile_size_m <= 20.0)) {
+  if (!(tile_size_m >= 0.05 && tile_size_m <= 20.0)) {
     std::ostringstream msg;
-    msg << "tile_size_m = " << tile_size_m << " is out of range (0.05, 20] m";
+    msg << "tile_size_m = " << tile_size_m << " is out of range [0.05, 20] m";
     return bad(msg.str());
   }
   for (const auto& [name, db] :

@@ -5,14 +5,17 @@ Inputs (as written by cosim/records/TracePlot.cpp, or by hand):
   --buildings  SUMO additional file of building polygons (<poly id shape> + height/material params)
   --vehicles   CSV: id,type,x,y,heading_deg,length,width,height
   --paths      CSV: array,order,delay_s,power_dbm,phase_deg,aod_az_deg,aod_el_deg,aoa_az_deg,
-               aoa_el_deg,interactions   (interactions: kind[:id[label]]@(x;y;z)|...)
+               aoa_el_deg,interactions   (interactions: [mechanism>]kind[:id[label]]@(x;y;z)|...,
+               mechanism diffuse or diffraction; none = a specular reflection)
   --meta       JSON: {"bs": {x,y,z,boresight_deg}, "ego": {x,y,heading_deg,length,width},
                "arrays": [{name,x,y,z,boresight_deg}], "lanes": [{y,width}], "road_x": [x0,x1],
                "title": str}   (lanes, road_x and title optional)
   --out        PNG to write
 Buildings are filled, the road and lanes drawn, vehicles as rotated rectangles, the BS and the
 ego's arrays marked, and every path drawn as a polyline coloured by its power (colour bar);
-LOS paths are highlighted. Needs matplotlib only.
+LOS paths are highlighted, and the path kinds drawn in distinct styles (legend): specular
+(solid, round markers), diffracted (dashed, triangles at the edge point), diffuse (dotted,
+squares at the tile). Needs matplotlib only.
 """
 import argparse
 import csv
@@ -59,14 +62,34 @@ def read_csv(path):
 
 
 def parse_interactions(text):
+    """[(x, y, z, mechanism)], mechanism 'reflection' (no prefix), 'diffraction' or 'diffuse'."""
     pts = []
     if not text:
         return pts
     for item in text.split("|"):
         at = item.rfind("@(")
         coords = item[at + 2:-1].split(";")
-        pts.append((float(coords[0]), float(coords[1]), float(coords[2])))
+        head = item[:at]
+        mechanism = head.split(">", 1)[0] if ">" in head else "reflection"
+        pts.append((float(coords[0]), float(coords[1]), float(coords[2]), mechanism))
     return pts
+
+
+def path_kind(points):
+    """The kind a path is drawn as: diffuse if any tile, else diffraction, else specular."""
+    mechanisms = {p[3] for p in points}
+    if "diffuse" in mechanisms:
+        return "diffuse"
+    if "diffraction" in mechanisms:
+        return "diffraction"
+    return "specular"
+
+
+KIND_STYLES = {  # linestyle, linewidth, alpha, marker, legend label
+    "specular": ("-", 1.0, 0.85, "o", "specular reflection"),
+    "diffraction": ("--", 1.2, 0.9, "^", "edge diffraction"),
+    "diffuse": (":", 0.9, 0.7, "s", "diffuse scattering"),
+}
 
 
 def box_corners(x, y, heading_deg, length, width):
@@ -150,11 +173,14 @@ def main(argv=None):
                             vmax=max(powers) if powers else -50.0)
     cmap = plt.get_cmap("viridis")
     los_drawn = False
+    kinds_drawn = set()
     extent_x = [bs["x"]] + [a["x"] for a in arrays]
     extent_y = [bs["y"]] + [a["y"] for a in arrays]
     for r in rows:
         a = arrays[int(r["array"])]
-        pts = [(bs["x"], bs["y"])] + [(p[0], p[1]) for p in parse_interactions(r["interactions"])]
+        inter = parse_interactions(r["interactions"])
+        kind = path_kind(inter)
+        pts = [(bs["x"], bs["y"])] + [(p[0], p[1]) for p in inter]
         pts.append((a["x"], a["y"]))
         xs, ys = [p[0] for p in pts], [p[1] for p in pts]
         extent_x += xs
@@ -167,8 +193,17 @@ def main(argv=None):
             ax.plot(xs, ys, color=colour, linewidth=1.6, zorder=7)
             los_drawn = True
         else:
-            ax.plot(xs, ys, color=colour, linewidth=1.0, alpha=0.85, zorder=6)
-            ax.scatter(xs[1:-1], ys[1:-1], s=6, color=colour, zorder=7)
+            style, width, alpha, marker, _ = KIND_STYLES[kind]
+            ax.plot(xs, ys, color=colour, linestyle=style, linewidth=width, alpha=alpha, zorder=6)
+            ax.scatter(xs[1:-1], ys[1:-1], s=10 if marker != "o" else 6, marker=marker,
+                       color=colour, zorder=7)
+            kinds_drawn.add(kind)
+    # Legend entries of the kinds present (grey: the colour is the power).
+    for kind in ("specular", "diffraction", "diffuse"):
+        if kind in kinds_drawn:
+            style, width, _, marker, label = KIND_STYLES[kind]
+            ax.plot([], [], color="#555555", linestyle=style, linewidth=width + 0.4,
+                    marker=marker, markersize=4, label=label)
 
     # BS and arrays, with their boresights.
     ax.scatter([bs["x"]], [bs["y"]], marker="*", s=220, color="black", zorder=8, label="BS")

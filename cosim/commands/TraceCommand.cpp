@@ -130,7 +130,8 @@ void runTrace(const CosimConfig& config, const std::string& effective_ini,
     input.ego_width_m = config.ego.width_m;
     std::ostringstream title;
     title << "ego at (" << request.x_m << ", " << request.y_m << ") m, heading "
-          << radToDeg(request.heading_rad) << " deg, order <= " << options.max_order;
+          << radToDeg(request.heading_rad) << " deg, order <= " << options.max_order
+          << (options.diffuse ? ", diffuse" : "") << (options.diffraction ? ", diffraction" : "");
     input.title = title.str();
     TracePlotOptions plot_options;
     plot_options.script_path = scriptPath("plot_trace.py").string();

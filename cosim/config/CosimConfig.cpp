@@ -227,6 +227,29 @@ ConfigSchema makeConfigSchema(CosimConfig* c) {
               "drop paths weaker than this [dB] (-inf: keep all)",
               R{-std::numeric_limits<double>::infinity(), 0});
   s.addInt("raytrace.num_threads", &rt.num_threads, "OpenMP threads (0: default)", R{0, 256});
+  s.addBool("raytrace.diffuse", &rt.diffuse,
+            "diffuse scattering (effective roughness) off tiles of walls, roofs, ground, vehicles");
+  s.addDouble("raytrace.tile_size_m", &rt.tile_size_m, "diffuse tile edge [m]", R{0.05, 20});
+  s.addBool("raytrace.diffuse_two_hop", &rt.diffuse_two_hop,
+            "also diffuse paths after one specular bounce on a static face");
+  s.addDouble("raytrace.diffuse_min_gain_db", &rt.diffuse_min_gain_db,
+              "drop diffuse paths weaker than this [dB]", R{-400, -1e-9});
+  s.addInt("raytrace.diffuse_max_paths", &rt.diffuse_max_paths,
+           "strongest diffuse paths kept per array", R{1, 4096});
+  s.addDouble("raytrace.ground_scattering_s", &rt.ground_scattering.s,
+              "ground's ER scattering coefficient S", R{0, 1});
+  s.addInt("raytrace.ground_scattering_alpha_r", &rt.ground_scattering.alpha_r,
+           "ground's ER lobe exponent alpha_R", R{0, channel::kMaxLobeExponent});
+  s.addDouble("raytrace.vehicle_scattering_s", &rt.vehicle_scattering.s,
+              "vehicles' ER scattering coefficient S", R{0, 1});
+  s.addInt("raytrace.vehicle_scattering_alpha_r", &rt.vehicle_scattering.alpha_r,
+           "vehicles' ER lobe exponent alpha_R", R{0, channel::kMaxLobeExponent});
+  s.addBool("raytrace.diffraction", &rt.diffraction,
+            "UTD edge diffraction at building and vehicle edges");
+  s.addDouble("raytrace.diffraction_min_gain_db", &rt.diffraction_min_gain_db,
+              "drop diffracted paths weaker than this [dB]", R{-400, -1e-9});
+  s.addInt("raytrace.diffraction_max_paths", &rt.diffraction_max_paths,
+           "strongest diffracted paths kept per array", R{1, 4096});
 
   radio::RadioOptions& ro = c->radio;
   s.addDouble("radio.carrier_hz", &ro.carrier_hz, "carrier f_c [Hz] (also the ray tracer's)",

@@ -197,6 +197,12 @@ void writeRecord(H5::Group& parent, const TrajectoryRecord& r) {
       aod_az(T * A * P, kNaN), aod_el(T * A * P, kNaN), aoa_az(T * A * P, kNaN),
       aoa_el(T * A * P, kNaN);
   std::vector<std::int8_t> order(T * A * P, -1);
+  // Interaction kinds (channel::InteractionKind, -1: none), written only when some path has a
+  // diffuse or diffracting interaction: files of specular-only runs stay as before, and a
+  // reader finding no dataset takes every interaction as a reflection.
+  constexpr hsize_t K = channel::kMaxReflectionOrder;
+  std::vector<std::int8_t> kinds(T * A * P * K, -1);
+  bool any_kind = false;
   std::vector<double> z(T * A * N * tracker::kZColumns);
   std::vector<std::uint8_t> z_det(T * A * N);
   auto xy = [](std::vector<double>& v, hsize_t t, const Eigen::Vector2d& p) {
@@ -240,6 +246,12 @@ void writeRecord(H5::Group& parent, const TrajectoryRecord& r) {
         aoa_az[i] = paths[p].aoa_az_rad;
         aoa_el[i] = paths[p].aoa_el_rad;
         order[i] = static_cast<std::int8_t>(paths[p].order);
+        for (int j = 0; j < paths[p].order && j < static_cast<int>(K); ++j) {
+          const channel::InteractionKind m =
+              paths[p].interactions[static_cast<std::size_t>(j)].mechanism;
+          kinds[i * K + static_cast<hsize_t>(j)] = static_cast<std::int8_t>(m);
+          any_kind = any_kind || m != channel::InteractionKind::kReflection;
+        }
       }
       for (int k = 0; k < N; ++k) {
         const hsize_t row = (t * A + a) * N + k;
@@ -266,6 +278,7 @@ void writeRecord(H5::Group& parent, const TrajectoryRecord& r) {
   writeDataset(tp, "aoa_az_rad", tap, aoa_az);
   writeDataset(tp, "aoa_el_rad", tap, aoa_el);
   writeDataset(tp, "order", tap, order);
+  if (any_kind) writeDataset(tp, "interaction_kinds", Dims{T, A, P, K}, kinds);
   writeDataset(g, "z", Dims{T, A, static_cast<hsize_t>(N), tracker::kZColumns}, z);
   writeDataset(g, "z_detected", Dims{T, A, static_cast<hsize_t>(N)}, z_det);
   writeDataset(g, "selected_array", t1, selected);
@@ -444,6 +457,11 @@ TrajectoryRecord readRecord(const Reader& in, const H5::Group& g, const std::str
   const auto aoa_az = in.read<double>(tp, tp_path, "aoa_az_rad", tap);
   const auto aoa_el = in.read<double>(tp, tp_path, "aoa_el_rad", tap);
   const auto order = in.read<std::int8_t>(tp, tp_path, "order", tap);
+  // Optional (absent in files of specular-only runs and older files): all reflections.
+  constexpr hsize_t K = channel::kMaxReflectionOrder;
+  std::vector<std::int8_t> kinds;
+  if (h5call(in.file(), tp_path, [&] { return tp.nameExists("interaction_kinds"); }))
+    kinds = in.read<std::int8_t>(tp, tp_path, "interaction_kinds", Dims{T, A, P, K});
 
   const auto z = in.read<double>(g, path, "z", Dims{T, A, N, C});
   const auto z_det = in.read<std::uint8_t>(g, path, "z_detected", Dims{T, A, N});
@@ -504,6 +522,14 @@ TrajectoryRecord readRecord(const Reader& in, const H5::Group& g, const std::str
         paths[p].aoa_az_rad = aoa_az[i];
         paths[p].aoa_el_rad = aoa_el[i];
         paths[p].order = order[i];
+        for (hsize_t j = 0; j < K && !kinds.empty(); ++j) {
+          const std::int8_t m = kinds[i * K + j];
+          if (m < -1 || m > 2)
+            in.fail(tp_path + "/interaction_kinds",
+                    "value " + std::to_string(m) + " outside [-1, 2] (-1 none, 0 reflection, " +
+                        "1 diffraction, 2 diffuse)");
+          if (m >= 0) paths[p].interactions[j].mechanism = static_cast<channel::InteractionKind>(m);
+        }
       }
       s.z[a].resize(static_cast<Eigen::Index>(N), tracker::kZColumns);
       s.z_detected[a].resize(N);

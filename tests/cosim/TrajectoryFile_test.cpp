@@ -134,6 +134,9 @@ void expectSameRecord(const TrajectoryRecord& a, const TrajectoryRecord& b) {
         EXPECT_EQ(px.aoa_az_rad, py.aoa_az_rad);
         EXPECT_EQ(px.aoa_el_rad, py.aoa_el_rad);
         EXPECT_EQ(px.order, py.order);
+        for (int j = 0; j < px.order; ++j)
+          EXPECT_EQ(px.interactions[static_cast<std::size_t>(j)].mechanism,
+                    py.interactions[static_cast<std::size_t>(j)].mechanism);
       }
       ASSERT_EQ(x.z[a_i].rows(), y.z[a_i].rows());
       for (int k = 0; k < x.z[a_i].rows(); ++k)
@@ -213,6 +216,37 @@ TEST(TrajectoryFile, RoundTripIsExactForEveryField) {
   ASSERT_EQ(out.size(), 2u);
   expectSameRecord(in[1], out[0]);
   expectSameRecord(in[0], out[1]);
+}
+
+bool fileContains(const fs::path& p, const std::string& text) {
+  std::ifstream in(p, std::ios::binary);
+  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  return bytes.find(text) != std::string::npos;
+}
+
+TEST(TrajectoryFile, InteractionKindsRoundTripAndAreOnlyWrittenWhenUsed) {
+  // Specular only (every interaction a reflection): no interaction_kinds dataset, as before.
+  const fs::path plain = tempFile("kinds_plain.h5");
+  writeFile(plain, {syntheticRecord(0, 6, 3, 21)});
+  EXPECT_FALSE(fileContains(plain, "interaction_kinds"));
+  // Diffuse and diffracting interactions: written, and read back per interaction.
+  TrajectoryRecord r = syntheticRecord(0, 6, 3, 22);
+  int tagged = 0;
+  for (TrajectoryStep& s : r.steps)
+    for (auto& paths : s.true_paths)
+      for (channel::Path& p : paths)
+        for (int j = 0; j < p.order; ++j) {
+          const int m = (j + tagged++) % 3;
+          p.interactions[static_cast<std::size_t>(j)].mechanism =
+              static_cast<channel::InteractionKind>(m);
+        }
+  ASSERT_GT(tagged, 10);
+  const fs::path kinds = tempFile("kinds.h5");
+  writeFile(kinds, {r});
+  EXPECT_TRUE(fileContains(kinds, "interaction_kinds"));
+  const std::vector<TrajectoryRecord> out = readTrajectoryFile(kinds);
+  ASSERT_EQ(out.size(), 1u);
+  expectSameRecord(r, out[0]);
 }
 
 TEST(TrajectoryFile, RoundTripWithoutEstimatesOrPaths) {
