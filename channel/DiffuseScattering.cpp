@@ -14,6 +14,7 @@ namespace canyon::channel {
 namespace {
 
 constexpr double kFrontEpsM = 1e-9;
+constexpr double kLn10 = 2.302585092994045684;
 constexpr int kPatchTiles = 4;        // patches of up to 4 x 4 tiles
 constexpr int kPatchesPerBlock = 16;  // blocks of up to 16 patches
 
@@ -339,7 +340,7 @@ void DiffuseScatterer::beginStep(const Scene& scene) {
 }
 
 double DiffuseScatterer::patchBound(const Patch& p, const Eigen::Vector3d& rx,
-                                    double rx_boresight_az_rad) const {
+                                    double rx_boresight_az_rad, double cut) const {
   if (p.normal.dot(rx) - p.offset <= kFrontEpsM) return 0.0;  // the array behind the face
   const Eigen::Vector3d d = rx - p.centre_m;
   const double centre_dist = d.norm();
@@ -362,17 +363,17 @@ double DiffuseScatterer::patchBound(const Patch& p, const Eigen::Vector3d& rx,
   if (p.lambda < 1.0) shape += (1.0 - p.lambda) * lobeBound(p.back_dir, p.alpha_i);
   // The element pattern decreases with |azimuth - boresight| and |elevation|: bound it by its
   // value at the patch's nearest angles (its angular radius off the centre's direction).
-  double gain = rx_gain_max_;
-  if (settings_.ego_pattern != ElementPattern::kIsotropic) {
-    const double eps = std::asin(std::min(1.0, p.radius_m / dist));
-    const double az = std::remainder(std::atan2(-u.y(), -u.x()) - rx_boresight_az_rad, 2.0 * kPi);
-    const double el = std::asin(std::clamp(-u.z(), -1.0, 1.0));
-    const double az_near = std::max(0.0, std::abs(az) - eps);
-    const double el_near = std::max(0.0, std::abs(el) - eps);
-    gain = elementPowerGain(settings_.ego_pattern, rx_boresight_az_rad + az_near, el_near,
-                            rx_boresight_az_rad);
-  }
-  return a * a * shape * gain;
+  const double bound = a * a * shape * rx_gain_max_;
+  if (bound < cut || settings_.ego_pattern == ElementPattern::kIsotropic) return bound;
+  const double eps = std::asin(std::min(1.0, p.radius_m / dist));
+  // Direction from the array to the patch, off the boresight (atan2 of cross and dot).
+  const double bx = std::cos(rx_boresight_az_rad), by = std::sin(rx_boresight_az_rad);
+  const double az = std::atan2(bx * -u.y() - by * -u.x(), bx * -u.x() + by * -u.y());
+  const double el = std::asin(std::clamp(-u.z(), -1.0, 1.0));
+  const double az_near = std::max(0.0, std::abs(az) - eps);
+  const double el_near = std::max(0.0, std::abs(el) - eps);
+  const double gain_db = elementGainDbiOffBoresight(settings_.ego_pattern, az_near, el_near);
+  return a * a * shape * std::exp(0.1 * kLn10 * gain_db);
 }
 
 namespace {
@@ -445,9 +446,9 @@ void DiffuseScatterer::addPaths(const Scene& scene, int array, const Eigen::Vect
     return a.bound != b.bound ? a.bound < b.bound : a.key > b.key;
   };
   auto push = [&](const Patch& p, int index, bool dynamic, bool block) {
-    const double bound = patchBound(p, rx, rx_boresight_az_rad);
     const double cut =
         std::max(floor, scratch.accepted.size() >= k ? scratch.accepted.back().power : 0.0);
+    const double bound = patchBound(p, rx, rx_boresight_az_rad, cut);
     if (!(bound > 0.0) || bound < cut) return;
     heap.push_back({bound, index * 4 + (dynamic ? 2 : 0) + (block ? 1 : 0)});
     std::push_heap(heap.begin(), heap.end(), below);

@@ -132,8 +132,9 @@ class DiffuseScatterer {
   void appendPatches(const std::vector<Illumination>& ills, int begin, int end,
                      std::vector<Patch>* patches, std::vector<Patch>* blocks) const;
   // Upper bound of the power any illumination of the patch delivers at rx (0: none).
-  double patchBound(const Patch& patch, const Eigen::Vector3d& rx,
-                    double rx_boresight_az_rad) const;
+  // Below `cut` it may return any value below `cut` (the pattern is then not evaluated).
+  double patchBound(const Patch& patch, const Eigen::Vector3d& rx, double rx_boresight_az_rad,
+                    double cut) const;
   // Tests the illuminations of one patch, inserting the unblocked ones among the strongest.
   void scanPatch(const Scene& scene, const Patch& patch, bool dynamic, const Eigen::Vector3d& rx,
                  double rx_boresight_az_rad, ArrayScratch* scratch) const;

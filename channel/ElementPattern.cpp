@@ -12,7 +12,14 @@ double elementGainDbi(ElementPattern pattern, double az_world_rad, double el_rad
                       double boresight_az_world_rad) {
   if (pattern == ElementPattern::kIsotropic) return 0.0;
   // Azimuth off boresight, wrapped to [-180, 180] deg.
-  const double phi_deg = radToDeg(std::remainder(az_world_rad - boresight_az_world_rad, 2.0 * kPi));
+  return elementGainDbiOffBoresight(
+      pattern, std::remainder(az_world_rad - boresight_az_world_rad, 2.0 * kPi), el_rad);
+}
+
+double elementGainDbiOffBoresight(ElementPattern pattern, double phi_off_boresight_rad,
+                                  double el_rad) {
+  if (pattern == ElementPattern::kIsotropic) return 0.0;
+  const double phi_deg = radToDeg(phi_off_boresight_rad);
   const double theta_deg = 90.0 - radToDeg(el_rad);  // zenith angle
   const double a_h = -std::min(12.0 * (phi_deg / k3gppBeamwidthDeg) * (phi_deg / k3gppBeamwidthDeg),
                                k3gppSideLobeDb);

@@ -24,6 +24,11 @@ inline constexpr double k3gppSideLobeDb = 30.0;    ///< SLA_V and A_max (front-b
 double elementGainDbi(ElementPattern pattern, double az_world_rad, double el_rad,
                       double boresight_az_world_rad);
 
+/// elementGainDbi for a direction given relative to the boresight: azimuth offset
+/// phi_off_boresight_rad in [-pi, pi] and elevation el_rad.
+double elementGainDbiOffBoresight(ElementPattern pattern, double phi_off_boresight_rad,
+                                  double el_rad);
+
 /// The same as a linear power gain.
 double elementPowerGain(ElementPattern pattern, double az_world_rad, double el_rad,
                         double boresight_az_world_rad);

@@ -444,11 +444,18 @@ bool Scene::segmentBlockedFrom(int first_blocker, const Eigen::Vector3d& a,
     skip_b0 = faces_[static_cast<std::size_t>(face_b)].blocker_begin;
     skip_b1 = faces_[static_cast<std::size_t>(face_b)].blocker_end;
   }
+  // The segment's bounding box: a blocker whose box it does not meet cannot hold a piece of it
+  // (a cheap pre-test of clipToBlocker's slab test, same result).
+  const Eigen::Vector3d lo = a.cwiseMin(b), hi = a.cwiseMax(b);
   const int n = static_cast<int>(blockers_.size());
   for (int i = first_blocker; i < n; ++i) {
+    const Blocker& blocker = blockers_[static_cast<std::size_t>(i)];
+    if ((hi.x() < blocker.box_min_world_m.x()) | (lo.x() > blocker.box_max_world_m.x()) |
+        (hi.y() < blocker.box_min_world_m.y()) | (lo.y() > blocker.box_max_world_m.y()) |
+        (hi.z() < blocker.box_min_world_m.z()) | (lo.z() > blocker.box_max_world_m.z()))
+      continue;
     if ((i >= skip_a0 && i < skip_a1) || (i >= skip_b0 && i < skip_b1)) continue;
-    if (clipToBlocker(blockers_[static_cast<std::size_t>(i)], edges_.data(), a, d, t0, t1))
-      return true;
+    if (clipToBlocker(blocker, edges_.data(), a, d, t0, t1)) return true;
   }
   return false;
 }
