@@ -2,6 +2,7 @@
 // operator new of this test binary is counted while a trace runs. (Eigen's fixed-size types
 // never allocate; the tracer uses no dynamic Eigen types. OpenMP's own runtime allocates with
 // malloc outside this count, only when its thread pool is created.)
+#include <algorithm>
 #include <atomic>
 #include <cstdlib>
 #include <new>
@@ -111,6 +112,34 @@ TEST(TracerAllocation, NoAllocationOnceWarm) {
       EXPECT_GT(allocationsDuring(&tracer, next, &fresh), 0);
     }
   }
+}
+
+TEST(TracerAllocation, NoAllocationOnceWarmWithDiffuseAndDiffraction) {
+  const Scene scene =
+      loadScene(std::string(CANYON_SOURCE_DIR) + "/scenarios/urban_canyon/canyon.poly.xml");
+  ImageMethodTracerOptions o;
+  o.diffuse = true;
+  o.diffraction = true;
+  ImageMethodTracer tracer(scene, radio::BsArray{}, radio::EgoArrayLayout{}, o);
+  SyntheticTrafficOptions traffic;
+  EgoPose ego;
+  ego.center_world_m = Eigen::Vector2d(130.0, -1.75);
+  const TrafficSnapshot snap = makeSyntheticTraffic(traffic, ego);
+  TrafficSnapshot next = snap;
+  for (VehicleBox& v : next.others) v.center_world_m.x() += 0.15;
+  next.ego.center_world_m.x() += 0.17;
+  PathSet out;
+  tracer.paths(snap, &out);
+  tracer.paths(next, &out);
+  EXPECT_EQ(allocationsDuring(&tracer, snap, &out), 0);
+  EXPECT_EQ(allocationsDuring(&tracer, next, &out), 0);
+  std::size_t diffuse = 0;
+  for (const Path& p : out[0])
+    diffuse += p.interactions[static_cast<std::size_t>(std::max(p.order - 1, 0))].mechanism ==
+                       InteractionKind::kDiffuse
+                   ? 1
+                   : 0;
+  EXPECT_GT(diffuse, 0u);
 }
 
 }  // namespace
