@@ -38,6 +38,10 @@
 // at the array P = e . e_rx, e_rx the vertical polarisation orthogonal to the last segment. So
 // P = Gamma_TE for a horizontal path off a vertical wall, Gamma_TM (the two-ray "vertical"
 // coefficient) off the ground, 1 for LOS, and the model is reciprocal.
+//
+// Options diffuse and diffraction (off by default) add, per array, the diffuse-scattering paths
+// of DiffuseScatterer (and scale every specular bounce by sqrt(1 - S^2)) and the UTD paths of
+// EdgeDiffractor, merged into the array's list before the sort.
 namespace canyon::channel {
 
 struct ImageMethodTracerOptions {
