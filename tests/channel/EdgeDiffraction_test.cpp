@@ -184,6 +184,35 @@ TEST(EdgeDiffraction, PathGainIsTheCoefficientTimesTheSpreadingFactor) {
   EXPECT_FALSE(diffractor.diffract(scene, *corner, Eigen::Vector3d(5, 5, 5), 0.0, &p));
 }
 
+TEST(EdgeDiffraction, PerfectlyConductingWedgeIsReciprocal) {
+  // Swapping the BS and the array (vertical polarisation at both) leaves delay and gain
+  // unchanged and swaps the directions, for a vertical and for a roof edge (oblique, beta0 <
+  // 90 deg, both polarisation parts).
+  Scene scene;
+  scene.addBuilding(box("block", 0, 0, 10, 10, 12, MaterialId::kMetal));
+  const Eigen::Vector3d a(-20.0, 14.0, 3.0), b(15.0, -25.0, 16.0);
+  DiffractionSettings settings;
+  settings.wavelength_m = kLambda;
+  settings.bs_pattern = ElementPattern::kIsotropic;
+  settings.ego_pattern = ElementPattern::kIsotropic;
+  auto pec = [](const Face&, double) { return FresnelCoefficients{}; };
+  EdgeDiffractor from_a(scene, bsAt(a), settings, pec), from_b(scene, bsAt(b), settings, pec);
+  int compared = 0;
+  for (std::size_t e = 0; e < from_a.edges().size(); ++e) {
+    Path ab, ba;
+    const bool ok_ab = from_a.diffract(scene, from_a.edges()[e], b, 0.0, &ab);
+    const bool ok_ba = from_b.diffract(scene, from_b.edges()[e], a, 0.0, &ba);
+    ASSERT_EQ(ok_ab, ok_ba) << "edge " << e;
+    if (!ok_ab) continue;
+    ++compared;
+    EXPECT_NEAR(ab.delay_s, ba.delay_s, 1e-18);
+    EXPECT_NEAR(std::abs(ab.gain / ba.gain - 1.0), 0.0, 1e-9) << "edge " << e;
+    EXPECT_NEAR(ab.aod_az_rad, ba.aoa_az_rad, 1e-12);
+    EXPECT_NEAR(ab.aod_el_rad, ba.aoa_el_rad, 1e-12);
+  }
+  EXPECT_GE(compared, 2);
+}
+
 TEST(EdgeDiffraction, TotalFieldIsContinuousAcrossTheShadowBoundary) {
   Scene scene;
   scene.addBuilding(box("block", 0, 0, 10, 10, 100, MaterialId::kMetal));
