@@ -59,7 +59,7 @@ void printSummaryTable(const nlohmann::ordered_json& summary) {
   if (pos) {
     std::printf("  %-22s %8s %8s %8s %8s %8s\n", "position error [m]", "p50", "p80", "p95", "mean",
                 "avail");
-    for (const char* e : {"wls", "ekf", "ukf", "vpchat"}) {
+    for (const char* e : {"wls", "ekf", "ukf", "vpchat", "fused"}) {
       if (!member(*pos, e)) continue;
       std::printf("  %-22s %8.3f %8.3f %8.3f %8.3f %7.0f%%\n", e, at(pos, {e, "p50"}),
                   at(pos, {e, "p80"}), at(pos, {e, "p95"}), at(pos, {e, "mean"}),
@@ -71,8 +71,9 @@ void printSummaryTable(const nlohmann::ordered_json& summary) {
     std::printf("  %-22s %8.3f %8.3f %8.3f %8.3f %7.0f%%\n", "vochat heading [deg]",
                 at(ori, {"vochat", "p50"}), at(ori, {"vochat", "p80"}), at(ori, {"vochat", "p95"}),
                 at(ori, {"vochat", "mean"}), 100.0 * at(av, {"vochat"}));
-  for (const auto& [key, label] : {std::pair{"road_direction", "  road direction [deg]"},
-                                   std::pair{"ekf", "  ekf heading [deg]"}})
+  for (const auto& [key, label] :
+       {std::pair{"road_direction", "  road direction [deg]"},
+        std::pair{"ekf", "  ekf heading [deg]"}, std::pair{"fused", "  fused heading [deg]"}})
     if (ori && member(*ori, key))
       std::printf("  %-22s %8.3f %8.3f %8.3f %8.3f\n", label, at(ori, {key, "p50"}),
                   at(ori, {key, "p80"}), at(ori, {key, "p95"}), at(ori, {key, "mean"}));

@@ -29,6 +29,9 @@ struct TrackerLoopOptions {
   /// "none" (no compensation).
   std::string orientation = "estimated";
   bool ukf = true;  ///< run the UKF baseline (needs [odometry]) next to WLS and the EKF
+  /// Run the fused 4-array pose estimate (tracker/FusedPose.h): position, heading and clock
+  /// from every detected path by robust nonlinear least squares.
+  bool fused = true;
   /// Trained VO-ChAT / VP-ChAT models (`cosim train`); empty: not in the loop. orientation =
   /// estimated needs the VO-ChAT model.
   std::string vochat_model;

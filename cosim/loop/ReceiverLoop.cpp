@@ -23,6 +23,7 @@ tracker::ReceiverPipelineOptions receiverPipelineOptions(const CosimConfig& conf
   tracker::ReceiverPipelineOptions o;
   o.road_direction_rad = kRoadDirectionRad;
   o.ukf = config.tracker.ukf;
+  o.fused = config.tracker.fused;
   // The receiver knows its sensors' data-sheet noise, not their realisations.
   o.ukf_options.odometer_speed_sd_mps = std::max(config.odometry.speed_sd_mps, 1e-3);
   o.ukf_options.gyro_sd_radps = std::max(config.odometry.gyro_sd_radps, 1e-4);

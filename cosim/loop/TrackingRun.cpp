@@ -31,7 +31,7 @@ TrackingRun::TrackingRun(const CosimConfig& config, std::unique_ptr<channel::Pat
     receiver_ = std::make_unique<ReceiverLoop>(config, bs);
     channel_.setReceiverRequest(receiver_->nextBeamPlans(), receiver_->nextReceiveWindows());
     tracking_.emplace(record_dir / "tracking.csv");
-    tracking_->write(trackingCsvHeader(config.metrics.crlb));
+    tracking_->write(trackingCsvHeader(config.metrics.crlb, config.tracker.fused));
     if (config.metrics.crlb) crlb_.emplace(config.radio, bs, config.ego_arrays);
   }
   CosimConfig copy = config;
@@ -41,6 +41,7 @@ TrackingRun::TrackingRun(const CosimConfig& config, std::unique_ptr<channel::Pat
   record_.lane = config.ego.lane;
   record_.dt_s = config.run.dt_s;
   record_.num_paths = 0;  // N_est, from the first step's estimates
+  record_.fused = config.tracker.enabled && config.tracker.fused;
 }
 
 TrajectoryStep TrackingRun::truthStep(const channel::TrafficSnapshot& snapshot) const {
@@ -91,6 +92,8 @@ void TrackingRun::addEstimates(const tracker::ReceiverOutput& r, const tracker::
   out->vpchat = {r.vpchat_valid, r.vpchat_m};
   out->vochat_valid = r.vochat_valid;
   out->vochat_heading_rad = r.vochat_heading_rad;
+  out->fused = {r.fused_valid, r.fused_m};
+  out->fused_heading_rad = r.fused_valid ? r.fused_heading_rad : kNaN;
   out->odometry_speed_mps = odometry.speed_mps.value_or(kNaN);
   out->odometry_yaw_rate_rps = odometry.yaw_rate_radps.value_or(kNaN);
 }
@@ -146,6 +149,7 @@ void TrackingRun::step(const channel::TrafficSnapshot& snapshot) {
   if (r.ekf_valid) ekf_error_m_.push_back(e.ekf_m);
   if (r.ukf_valid) ukf_error_m_.push_back(e.ukf_m);
   if (r.vpchat_valid) vpchat_error_m_.push_back(e.vpchat_m);
+  if (r.fused_valid) fused_error_m_.push_back(e.fused_m);
   const auto heading_error_deg = [&](double heading_rad) {
     return std::abs(radio::wrapToPi(heading_rad - snapshot.ego.heading_rad)) * 180.0 / kPi;
   };
@@ -153,8 +157,10 @@ void TrackingRun::step(const channel::TrafficSnapshot& snapshot) {
   // The orientation baselines: a map's road direction, the EKF's heading state.
   road_heading_error_deg_.push_back(heading_error_deg(kRoadDirectionRad));
   if (r.ekf_valid) ekf_heading_error_deg_.push_back(heading_error_deg(r.ekf_heading_rad));
+  if (r.fused_valid) fused_heading_error_deg_.push_back(heading_error_deg(r.fused_heading_rad));
   tracking_->write(trackingCsvRow(snapshot.step, r, truth, clock_error_s,
-                                  crlb_ ? &record_.steps.back().crlb : nullptr));
+                                  crlb_ ? &record_.steps.back().crlb : nullptr,
+                                  config_.tracker.fused));
   tracking_->flush();
 }
 
@@ -199,6 +205,8 @@ void TrackingRun::finish(nlohmann::ordered_json* summary, const std::string& end
       (*summary)["position_error_m"]["ukf"] = percentileSummary(ukf_error_m_);
     if (!vpchat_error_m_.empty())
       (*summary)["position_error_m"]["vpchat"] = percentileSummary(vpchat_error_m_);
+    if (!fused_error_m_.empty())
+      (*summary)["position_error_m"]["fused"] = percentileSummary(fused_error_m_);
     if (!vochat_error_deg_.empty())
       (*summary)["orientation_error_deg"]["vochat"] = percentileSummary(vochat_error_deg_);
     if (!road_heading_error_deg_.empty())
@@ -206,6 +214,8 @@ void TrackingRun::finish(nlohmann::ordered_json* summary, const std::string& end
           percentileSummary(road_heading_error_deg_);
     if (!ekf_heading_error_deg_.empty())
       (*summary)["orientation_error_deg"]["ekf"] = percentileSummary(ekf_heading_error_deg_);
+    if (!fused_heading_error_deg_.empty())
+      (*summary)["orientation_error_deg"]["fused"] = percentileSummary(fused_heading_error_deg_);
     (*summary)["channel_error"] = channel_errors_.summary();
     const tracker::ArrayTrackerCounters c = receiver_->channelTracker().counters();
     nlohmann::ordered_json& track = (*summary)["track"];
@@ -222,6 +232,7 @@ void TrackingRun::finish(nlohmann::ordered_json* summary, const std::string& end
       av["vpchat"] = static_cast<double>(vpchat_error_m_.size()) / n;
     if (!config_.tracker.vochat_model.empty())
       av["vochat"] = static_cast<double>(vochat_error_deg_.size()) / n;
+    if (config_.tracker.fused) av["fused"] = static_cast<double>(fused_error_m_.size()) / n;
     for (int a = 0; a < radio::kNumEgoArrays; ++a)
       av["fmomp"][kNames[a]] = fmomp_detected_steps_[static_cast<std::size_t>(a)] / n;
     if (crlb_) crlb_metrics_.addTo(summary);

@@ -64,7 +64,8 @@ class TrackingRun {
   std::optional<OutputFile> tracking_;  ///< tracking.csv, when the tracker runs
   std::vector<ChannelStepStats> stats_;
   std::vector<double> best_snr_db_;
-  std::vector<double> wls_error_m_, ekf_error_m_, ukf_error_m_, vpchat_error_m_;
+  std::vector<double> wls_error_m_, ekf_error_m_, ukf_error_m_, vpchat_error_m_, fused_error_m_;
+  std::vector<double> fused_heading_error_deg_;  ///< fused estimate, deg
   std::vector<double> vochat_error_deg_;
   std::vector<double> road_heading_error_deg_, ekf_heading_error_deg_;  ///< baselines
   int steps_ = 0, no_fix_steps_ = 0;

@@ -15,22 +15,24 @@ EstimateErrors estimateErrors(const tracker::ReceiverOutput& r, const Eigen::Vec
   if (r.ekf_valid) e.ekf_m = (r.ekf_m - true_xy_m).norm();
   if (r.ukf_valid) e.ukf_m = (r.ukf_m - true_xy_m).norm();
   if (r.vpchat_valid) e.vpchat_m = (r.vpchat_m - true_xy_m).norm();
+  if (r.fused_valid) e.fused_m = (r.fused_m - true_xy_m).norm();
   return e;
 }
 
-std::string trackingCsvHeader(bool crlb) {
+std::string trackingCsvHeader(bool crlb, bool fused) {
   return std::string(
              "step,selected_array,detected_paths,wls_ok,wls_x_m,wls_y_m,wls_error_m,clock_error_"
              "est_s,"
              "clock_error_true_s,ekf_x_m,ekf_y_m,ekf_error_m,ukf_x_m,ukf_y_m,ukf_error_m,vochat_"
              "heading_deg,vpchat_x_m,vpchat_y_m,vpchat_error_m,wls_reason") +
-         (crlb ? ",crlb_position_m,crlb_heading_deg,crlb_clock_ns,crlb_position_known_heading_m\n"
-               : "\n");
+         (crlb ? ",crlb_position_m,crlb_heading_deg,crlb_clock_ns,crlb_position_known_heading_m"
+               : "") +
+         (fused ? ",fused_x_m,fused_y_m,fused_error_m,fused_heading_deg\n" : "\n");
 }
 
 std::string trackingCsvRow(int step, const tracker::ReceiverOutput& r,
                            const Eigen::Vector2d& true_xy_m, double true_clock_error_s,
-                           const bounds::StepBound* crlb) {
+                           const bounds::StepBound* crlb, bool fused) {
   const EstimateErrors e = estimateErrors(r, true_xy_m);
   std::string reason = r.wls_reason;  // a free text: keep the row's columns
   std::replace(reason.begin(), reason.end(), ',', ';');
@@ -51,6 +53,13 @@ std::string trackingCsvRow(int step, const tracker::ReceiverOutput& r,
     char text[256];
     std::snprintf(text, sizeof text, ",%.6g,%.6g,%.6g,%.6g", b.position_m,
                   b.heading_rad * 180.0 / kPi, b.clock_s * 1e9, b.position_known_heading_m);
+    row += text;
+  }
+  if (fused) {
+    const double heading_deg = r.fused_valid ? r.fused_heading_rad * 180.0 / kPi : std::nan("");
+    char text[1400];  // 4 numbers of "%.4f"
+    std::snprintf(text, sizeof text, ",%.4f,%.4f,%.4f,%.4f", r.fused_m.x(), r.fused_m.y(),
+                  e.fused_m, heading_deg);
     row += text;
   }
   return row + "\n";

@@ -14,19 +14,22 @@ namespace canyon::cosim {
 
 /// Errors of a step's estimates, m; -1 for an estimate the step did not give.
 struct EstimateErrors {
-  double wls_m = -1.0, ekf_m = -1.0, ukf_m = -1.0, vpchat_m = -1.0;
+  double wls_m = -1.0, ekf_m = -1.0, ukf_m = -1.0, vpchat_m = -1.0, fused_m = -1.0;
 };
 
 EstimateErrors estimateErrors(const tracker::ReceiverOutput& r, const Eigen::Vector2d& true_xy_m);
 
 /// The header line, with its newline; with `crlb` (metrics.crlb) the bound's columns
 /// crlb_position_m, crlb_heading_deg, crlb_clock_ns, crlb_position_known_heading_m follow
-/// wls_reason (NaN where the step has no bound).
-std::string trackingCsvHeader(bool crlb = false);
+/// wls_reason (NaN where the step has no bound); with `fused` (tracker.fused) the columns
+/// fused_x_m, fused_y_m, fused_error_m, fused_heading_deg come last (NaN heading, error -1
+/// where the step has no fused estimate).
+std::string trackingCsvHeader(bool crlb = false, bool fused = false);
 /// One row, with its newline. `true_clock_error_s`: the clock error the radio applied;
-/// `crlb`: the step's bound (truth side), whose columns are written when it is given.
+/// `crlb`: the step's bound (truth side), whose columns are written when it is given; `fused`:
+/// the fused estimate's columns.
 std::string trackingCsvRow(int step, const tracker::ReceiverOutput& r,
                            const Eigen::Vector2d& true_xy_m, double true_clock_error_s,
-                           const bounds::StepBound* crlb = nullptr);
+                           const bounds::StepBound* crlb = nullptr, bool fused = false);
 
 }  // namespace canyon::cosim

@@ -335,6 +335,18 @@ void writeRecord(H5::Group& parent, const TrajectoryRecord& r) {
   writeDataset(g, "odometry_speed_mps", t1, odo_speed);
   writeDataset(g, "odometry_yaw_rate_rps", t1, odo_yaw);
   writeCrlb(g, r);
+  if (r.fused) {
+    std::vector<std::uint8_t> fused_ok(T);
+    std::vector<double> fused_xy(T * 2), fused_heading(T);
+    for (hsize_t t = 0; t < T; ++t) {
+      fused_ok[t] = r.steps[t].fused.valid;
+      xy(fused_xy, t, r.steps[t].fused.xy_m);
+      fused_heading[t] = r.steps[t].fused_heading_rad;
+    }
+    writeDataset(g, "fused_valid", t1, fused_ok);
+    writeDataset(g, "fused_xy_m", t2, fused_xy);
+    writeDataset(g, "fused_heading_rad", t1, fused_heading);
+  }
 }
 
 // ----------------------------------------------------------------------------- reading
@@ -614,6 +626,17 @@ TrajectoryRecord readRecord(const Reader& in, const H5::Group& g, const std::str
     }
   }
   readCrlb(in, g, path, &r);
+  // The fused estimate (tracker.fused), when present (records before it have none).
+  if (h5call(in.file(), path, [&] { return g.nameExists("fused_valid"); })) {
+    r.fused = true;
+    const auto fused_ok = in.read<std::uint8_t>(g, path, "fused_valid", t1);
+    const auto fused_xy = in.read<double>(g, path, "fused_xy_m", t2);
+    const auto fused_heading = in.read<double>(g, path, "fused_heading_rad", t1);
+    for (hsize_t t = 0; t < T; ++t) {
+      r.steps[t].fused = {fused_ok[t] != 0, xy(fused_xy, t)};
+      r.steps[t].fused_heading_rad = fused_heading[t];
+    }
+  }
   return r;
 }
 

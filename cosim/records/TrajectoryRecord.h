@@ -54,6 +54,9 @@ struct TrajectoryStep {
   PositionFix ekf, ukf, vpchat;
   bool vochat_valid = false;
   double vochat_heading_rad = 0.0;
+  /// The fused pose estimate (tracker.fused; tracker/FusedPose.h); heading NaN when not valid.
+  PositionFix fused;
+  double fused_heading_rad = 0.0;
   /// Odometry given to the UKF (noisy speed and yaw rate, synthesised from truth like the
   /// radio measurements are).
   double odometry_speed_mps = 0.0;
@@ -71,6 +74,8 @@ struct TrajectoryRecord {
   double dt_s = 0.01;      ///< step length
   /// "train" or "test" in the files of `cosim dataset`; empty in a run's records.h5.
   std::string split;
+  /// The steps carry the fused estimate (tracker.fused): records.h5 has its datasets.
+  bool fused = false;
   std::vector<TrajectoryStep> steps;
 };
 

@@ -49,6 +49,7 @@ TrajectoryRecord syntheticRecord(int index, int num_steps, int num_paths, std::u
   r.num_paths = num_paths;
   r.dt_s = 0.01;
   r.split = index % 2 ? "test" : "train";
+  r.fused = index % 2 == 0;  // records with and without the fused datasets
   for (int t = 0; t < num_steps; ++t) {
     TrajectoryStep s;
     s.step = t;
@@ -88,6 +89,10 @@ TrajectoryRecord syntheticRecord(int index, int num_steps, int num_paths, std::u
     s.vpchat = {t % 2 == 0, Eigen::Vector2d(u(rng), u(rng))};
     s.vochat_valid = t % 2 == 1;
     s.vochat_heading_rad = u(rng);
+    if (r.fused) {
+      s.fused = {t % 3 != 1, Eigen::Vector2d(u(rng), u(rng))};
+      s.fused_heading_rad = s.fused.valid ? u(rng) : kNaN;
+    }
     s.odometry_speed_mps = t == 0 ? kNaN : u(rng) + 16;
     s.odometry_yaw_rate_rps = t == 0 ? kNaN : u(rng) * 0.1;
     if (index % 2 == 1 && t % 4 != 3) {  // the crlb group (metrics.crlb), some steps without
@@ -133,6 +138,7 @@ void expectSameRecord(const TrajectoryRecord& a, const TrajectoryRecord& b) {
   EXPECT_EQ(a.num_paths, b.num_paths);
   EXPECT_EQ(a.dt_s, b.dt_s);
   EXPECT_EQ(a.split, b.split);
+  EXPECT_EQ(a.fused, b.fused);
   ASSERT_EQ(a.steps.size(), b.steps.size());
   for (std::size_t t = 0; t < a.steps.size(); ++t) {
     SCOPED_TRACE("step " + std::to_string(t));
@@ -177,6 +183,9 @@ void expectSameRecord(const TrajectoryRecord& a, const TrajectoryRecord& b) {
     EXPECT_EQ(x.vpchat.xy_m, y.vpchat.xy_m);
     EXPECT_EQ(x.vochat_valid, y.vochat_valid);
     EXPECT_EQ(x.vochat_heading_rad, y.vochat_heading_rad);
+    EXPECT_EQ(x.fused.valid, y.fused.valid);
+    EXPECT_EQ(x.fused.xy_m, y.fused.xy_m);
+    EXPECT_TRUE(same(x.fused_heading_rad, y.fused_heading_rad));
     EXPECT_TRUE(same(x.odometry_speed_mps, y.odometry_speed_mps));
     EXPECT_TRUE(same(x.odometry_yaw_rate_rps, y.odometry_yaw_rate_rps));
     EXPECT_EQ(x.crlb.computed, y.crlb.computed);

@@ -17,7 +17,10 @@ bool ReceiverPipelineOptions::IsValid(std::string* why) const {
   if (!detail::positiveFinite(ukf_prior_speed_sd_mps))
     return detail::failOption(why, "ReceiverPipelineOptions", "ukf_prior_speed_sd_mps",
                               ukf_prior_speed_sd_mps, "finite and > 0 (m/s)");
-  return ukf_options.IsValid(why);
+  if (!(fused_restart_after_s >= 0.0))
+    return detail::failOption(why, "ReceiverPipelineOptions", "fused_restart_after_s",
+                              fused_restart_after_s, ">= 0 (s)");
+  return ukf_options.IsValid(why) && fused_options.IsValid(why);
 }
 
 namespace {
@@ -29,7 +32,11 @@ const ReceiverPipelineOptions& checked(const ReceiverPipelineOptions& options) {
 
 ReceiverPipeline::ReceiverPipeline(const LocalizationGeometry& geometry,
                                    const ReceiverPipelineOptions& options, nets::ChatTracker* chat)
-    : geometry_(geometry), options_(checked(options)), chat_(chat), wls_(geometry) {
+    : geometry_(geometry),
+      options_(checked(options)),
+      chat_(chat),
+      wls_(geometry),
+      fused_(geometry, options_.fused_options) {
   reset();
 }
 
@@ -40,6 +47,8 @@ void ReceiverPipeline::reset() {
   ukf_.reset();
   if (options_.ukf) ukf_.emplace(geometry_, options_.ukf_options);
   last_time_s_.reset();
+  last_fused_.reset();
+  last_fused_time_s_ = 0.0;
   out_ = ReceiverOutput{};
 }
 
@@ -110,6 +119,45 @@ void ReceiverPipeline::ukfStep(const ReceiverInput& input,
   if (out_.ukf_valid) out_.ukf_m = ukf_->position();
 }
 
+void ReceiverPipeline::fusedStep(const ReceiverInput& input,
+                                 const std::vector<LocalizationPath>& paths,
+                                 const SingleShotResult& fix) {
+  std::vector<LocalizationPath> wls_paths;
+  if (options_.fused_wls_paths_only)
+    for (const GlobalPath& g : fix.selection.selected)
+      wls_paths.push_back(paths[static_cast<std::size_t>(g.source_index)]);
+  const std::vector<LocalizationPath>& used = options_.fused_wls_paths_only ? wls_paths : paths;
+  const bool recent =
+      last_fused_ && input.time_s - last_fused_time_s_ <= options_.fused_restart_after_s;
+  FusedPoseEstimate e;
+  e.summary.reason = "no start (no previous estimate, no WLS fix)";
+  if (recent) {
+    FusedStart start;
+    start.position_m = last_fused_->position_m;
+    start.heading_rad = last_fused_->heading_rad;
+    start.c_t_off_m = last_fused_->c_t_off_m;
+    e = fused_.solve(used, start);
+  }
+  if (!e.valid && out_.wls_ok) {
+    // The WLS fix, VO-ChAT's heading (its prior when it did not run) and the WLS clock.
+    FusedStart start;
+    start.position_m = out_.wls_m;
+    start.heading_rad = chat_ ? out_.vochat_heading_rad : options_.road_direction_rad;
+    start.c_t_off_m = fix.fix.c_t_off_m;
+    e = fused_.solve(used, start);
+  }
+  out_.fused_valid = e.valid;
+  out_.fused_reason = e.summary.reason;
+  if (e.valid) {
+    out_.fused_m = e.position_m;
+    out_.fused_heading_rad = e.heading_rad;
+    out_.fused_position_sd_m = e.position_sd_m();
+    out_.fused_heading_sd_rad = std::sqrt(e.covariance(2, 2));
+    last_fused_ = std::move(e);
+    last_fused_time_s_ = input.time_s;
+  }
+}
+
 const ReceiverOutput& ReceiverPipeline::step(const ReceiverInput& input) {
   out_ = ReceiverOutput{};
   out_.selected_array = input.channels.selected_array;
@@ -130,6 +178,7 @@ const ReceiverOutput& ReceiverPipeline::step(const ReceiverInput& input) {
   out_.clock_error_s = fix.fix.clock_error_s;
   ekfStep(input.time_s);
   if (ukf_) ukfStep(input, paths, fix.fix.c_t_off_m);
+  if (options_.fused) fusedStep(input, paths, fix);
   last_time_s_ = input.time_s;
   out_.localization_ms += msSince(t0);
 

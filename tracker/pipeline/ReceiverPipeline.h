@@ -7,6 +7,7 @@
 #include <Eigen/Core>
 
 #include "tracker/Ekf.h"
+#include "tracker/FusedPose.h"
 #include "tracker/LocalizationTypes.h"
 #include "tracker/OrientationCompensation.h"
 #include "tracker/Ukf.h"
@@ -20,7 +21,9 @@
 //      eqs. (geo_formu)-(loc_WLS));
 //   3. the EKF over the fixes (constant turn rate and velocity; a baseline of Sec. IV-C);
 //   4. VP-ChAT's correction of the fix (Sec. III-D, eq. (34) and the r~ = r^ + dr^ after it);
-//   5. the UKF baseline of Bader et al. on the paths and the odometry.
+//   5. the UKF baseline of Bader et al. on the paths and the odometry;
+//   6. the fused model-based pose (FusedPose.h; not in the paper): position, heading and clock
+//      from the paths of all four arrays by robust nonlinear least squares.
 // Its input is F-MOMP's output per array (Z, detected rows, selected array), the time and the
 // odometry; its only prior knowledge is the map's road direction. The closed loop
 // (cosim/loop/ReceiverLoop) feeds it live estimates, the training replay and the tests feed it
@@ -37,6 +40,15 @@ struct ReceiverPipelineOptions {
   UkfOptions ukf_options;
   /// Sigma of the UKF's initial speed when the odometer gives one, m/s, > 0.
   double ukf_prior_speed_sd_mps = 0.5;
+  bool fused = true;  ///< run the fused pose estimate (FusedPose.h)
+  FusedPoseOptions fused_options;
+  /// The fused estimate uses only the paths the WLS selected (gain, height rule); false: every
+  /// detected path, the robust loss and the outlier test sorting them.
+  bool fused_wls_paths_only = false;
+  /// The fused solve starts from the previous fused estimate when it is at most this old, s,
+  /// >= 0; else (and when that solve fails) from the WLS fix, VO-ChAT's heading (else the road
+  /// direction) and the WLS clock.
+  double fused_restart_after_s = 0.1;
 
   bool IsValid(std::string* why) const;
 };
@@ -72,7 +84,13 @@ struct ReceiverOutput {
   Eigen::Vector2d ukf_m = Eigen::Vector2d::Zero();
   bool vpchat_valid = false;
   Eigen::Vector2d vpchat_m = Eigen::Vector2d::Zero();
-  double localization_ms = 0.0;  ///< WLS, EKF, UKF
+  bool fused_valid = false;  ///< the fused pose estimate (FusedPose.h)
+  Eigen::Vector2d fused_m = Eigen::Vector2d::Zero();
+  double fused_heading_rad = 0.0;
+  double fused_position_sd_m = std::numeric_limits<double>::quiet_NaN();  ///< sqrt(trace)
+  double fused_heading_sd_rad = std::numeric_limits<double>::quiet_NaN();
+  std::string fused_reason;      ///< FusedSummary::reason
+  double localization_ms = 0.0;  ///< WLS, EKF, UKF, fused
   double nets_ms = 0.0;          ///< VO-ChAT + VP-ChAT inference
 };
 
@@ -98,6 +116,8 @@ class ReceiverPipeline {
   void ekfStep(double time_s);
   void ukfStep(const ReceiverInput& input, const std::vector<LocalizationPath>& paths,
                double c_t_off_m);
+  void fusedStep(const ReceiverInput& input, const std::vector<LocalizationPath>& paths,
+                 const SingleShotResult& fix);
 
   LocalizationGeometry geometry_;
   ReceiverPipelineOptions options_;
@@ -105,6 +125,9 @@ class ReceiverPipeline {
   SingleShotLocalizer wls_;
   PoseEkf ekf_;
   std::optional<BaderUkf> ukf_;
+  FusedPoseEstimator fused_;
+  std::optional<FusedPoseEstimate> last_fused_;
+  double last_fused_time_s_ = 0.0;
   std::optional<double> last_time_s_;
   ReceiverOutput out_;
 };

@@ -131,6 +131,34 @@ TEST(ReceiverPipeline, UkfOffGivesNoUkfEstimate) {
   EXPECT_FALSE(r.ukf_valid);
 }
 
+TEST(ReceiverPipeline, FusedEstimatesTheHeadingTheWlsWasNotGiven) {
+  // The car drives at 0.05 rad; the WLS assumes the road (+x, no compensation) and is off. The
+  // fused stage starts there with the road's heading and finds the true pose from the paths.
+  const double heading = 0.05;
+  ReceiverPipeline pipeline(LocalizationGeometry{}, ReceiverPipelineOptions{});
+  for (int k = 0; k < 20; ++k) {
+    const ReceiverOutput& r = pipeline.step(inputAt(k, heading, OrientationInput::none()));
+    ASSERT_TRUE(r.fused_valid) << "step " << k << ": " << r.fused_reason;
+    EXPECT_LT((r.fused_m - truthAt(k, heading)).norm(), 1e-6) << "step " << k;
+    EXPECT_NEAR(r.fused_heading_rad, heading, 1e-8) << "step " << k;
+    EXPECT_GT(r.fused_position_sd_m, 0.0);
+    EXPECT_LT(r.fused_heading_sd_rad, degToRad(0.5));
+    if (k == 0) {
+      EXPECT_GT((r.wls_m - truthAt(k, heading)).norm(), 0.1);
+    }
+  }
+}
+
+TEST(ReceiverPipeline, FusedOffGivesNoFusedEstimate) {
+  ReceiverPipelineOptions o;
+  o.fused = false;
+  ReceiverPipeline pipeline(LocalizationGeometry{}, o);
+  const ReceiverOutput& r =
+      pipeline.step(inputAt(0, 0.0, OrientationInput::trueOrientationForEvaluation(0.0)));
+  EXPECT_TRUE(r.wls_ok);
+  EXPECT_FALSE(r.fused_valid);
+}
+
 TEST(ReceiverPipeline, BadOptionsThrowNamingTheField) {
   const auto message = [](const ReceiverPipelineOptions& o) {
     try {
@@ -149,6 +177,12 @@ TEST(ReceiverPipeline, BadOptionsThrowNamingTheField) {
   o = ReceiverPipelineOptions{};
   o.ukf_options.odometer_speed_sd_mps = -1.0;
   EXPECT_NE(message(o).find("odometer_speed_sd_mps"), std::string::npos) << message(o);
+  o = ReceiverPipelineOptions{};
+  o.fused_restart_after_s = -1.0;
+  EXPECT_NE(message(o).find("fused_restart_after_s"), std::string::npos) << message(o);
+  o = ReceiverPipelineOptions{};
+  o.fused_options.loss_scale = 0.0;
+  EXPECT_NE(message(o).find("FusedPoseOptions::loss_scale"), std::string::npos) << message(o);
 }
 
 }  // namespace
