@@ -28,16 +28,16 @@ enum class FusedLoss { kNone, kHuber, kCauchy };
 const char* toString(FusedLoss loss);
 
 struct FusedPoseOptions {
-  /// Measurement standard deviations: delay 0.1 ns (times v_c), m; angles rad (0.5 deg). > 0.
+  /// Measurement standard deviations: delay 0.1 ns (times v_c), m; angles 0.1 deg, rad. > 0.
   FusedSigmas sigmas;
   FusedLoss loss = FusedLoss::kCauchy;
   /// Scale k of the loss on a path's whitened norm ||e_l|| (Huber: quadratic below k; Cauchy:
   /// rho(s) = k^2 log(1 + s / k^2)), > 0.
   double loss_scale = 3.0;
-  int max_iterations = 30;            ///< LM iterations per solve, >= 1
-  double initial_lambda = 1e-4;       ///< Marquardt damping (times diag(H)), > 0
-  double function_tolerance = 1e-10;  ///< converged when |d cost| / cost below, > 0
-  double step_tolerance = 1e-10;      ///< converged when ||dp|| below this (m / rad), > 0
+  int max_iterations = 50;           ///< LM iterations per solve, >= 1
+  double initial_lambda = 1e-4;      ///< Marquardt damping (times diag(H)), > 0
+  double function_tolerance = 1e-6;  ///< converged when |d cost| / cost below, > 0
+  double step_tolerance = 1e-6;      ///< converged when ||dp|| below this (m / rad), > 0
   /// A path is LOS when its AoA (global with the start heading) is within this of the
   /// reversed AoD, rad, in (0, pi/2). One per array (the earliest); other LOS-like paths of
   /// the array are not used (their scatter point would be anywhere on the line).

@@ -34,11 +34,13 @@ struct FusedPathMeasurement {
   radio::Direction aod_bs_local;     ///< at the BS, rad
 };
 
-/// Measurement standard deviations the residuals are divided by.
+/// Measurement standard deviations the residuals are divided by. Defaults: delay 0.1 ns (times
+/// v_c); angles 0.1 deg, F-MOMP's matched-path errors (p50 0.07-0.09 deg, p80 0.12-0.21 deg on
+/// the default run); 0.5 deg made the outlier test too lax on ds1 (docs/localization.md).
 struct FusedSigmas {
   double range_m = 0.1e-9 * kSpeedOfLight_mps;
-  double aoa_rad = 0.5 * kPi / 180.0;
-  double aod_rad = 0.5 * kPi / 180.0;
+  double aoa_rad = 0.1 * kPi / 180.0;
+  double aod_rad = 0.1 * kPi / 180.0;
 };
 
 /// Whitened residual e of `m` at pose `pose` and scatter point `scatter_m` (unused for LOS),

@@ -123,10 +123,11 @@ void ReceiverPipeline::fusedStep(const ReceiverInput& input,
                                  const std::vector<LocalizationPath>& paths,
                                  const SingleShotResult& fix) {
   std::vector<LocalizationPath> wls_paths;
-  if (options_.fused_wls_paths_only)
+  const bool wls_only = options_.fused_wls_paths_only;
+  if (wls_only)
     for (const GlobalPath& g : fix.selection.selected)
       wls_paths.push_back(paths[static_cast<std::size_t>(g.source_index)]);
-  const std::vector<LocalizationPath>& used = options_.fused_wls_paths_only ? wls_paths : paths;
+  const std::vector<LocalizationPath>& used = wls_only ? wls_paths : paths;
   const bool recent =
       last_fused_ && input.time_s - last_fused_time_s_ <= options_.fused_restart_after_s;
   FusedPoseEstimate e;
