@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "tracker/Ekf.h"
+#include "tracker/FusedPose.h"
 #include "tracker/OrientationCompensation.h"
 #include "tracker/PathSelection.h"
 #include "tracker/Ukf.h"
@@ -91,6 +92,32 @@ void BM_SingleShotStep(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_SingleShotStep);
+
+// The fused pose (FusedPose.h) on the same paths (0.5 deg noise: several paths fail the
+// 0.1 deg chi-square test and are removed and re-solved), started 0.3 m / 0.5 deg / 0.3 m of
+// clock off as from the previous step.
+void BM_FusedPoseSolve(benchmark::State& state) {
+  const LocalizationGeometry g;
+  std::mt19937_64 rng(3);
+  const std::vector<LocalizationPath> paths =
+      benchPaths(g, Eigen::Vector2d(95.0, -1.75), 0.02, 5e-9, &rng);
+  const FusedPoseEstimator fused(g);
+  FusedStart start;
+  start.position_m = Eigen::Vector2d(95.3, -1.6);
+  start.heading_rad = 0.02 + degToRad(0.5);
+  start.c_t_off_m = -5e-9 * kSpeedOfLight_mps + 0.3;
+  int iterations = 0, rejected = 0;
+  for (auto _ : state) {
+    FusedPoseEstimate e = fused.solve(paths, start);
+    iterations = e.summary.iterations;
+    rejected = static_cast<int>(e.rejected.size());
+    benchmark::DoNotOptimize(e);
+  }
+  state.counters["paths"] = static_cast<double>(paths.size());
+  state.counters["iterations"] = iterations;
+  state.counters["rejected"] = rejected;
+}
+BENCHMARK(BM_FusedPoseSolve);
 
 void BM_EkfStep(benchmark::State& state) {
   PoseEkf ekf;
