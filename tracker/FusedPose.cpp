@@ -305,13 +305,14 @@ FusedPoseEstimate FusedPoseEstimator::solve(const std::vector<LocalizationPath>&
   std::array<int, radio::kNumEgoArrays> los_of_array;
   los_of_array.fill(-1);
   const double cos_tol = std::cos(options_.los_angle_tolerance_rad);
-  std::vector<bool> is_los(paths.size(), false);
+  std::vector<bool> is_los(paths.size(), false), usable(paths.size(), false);
   for (std::size_t i = 0; i < paths.size(); ++i) {
     const LocalizationPath& lp = paths[i];
     if (lp.array < 0 || lp.array >= radio::kNumEgoArrays || !std::isfinite(lp.delay_rx_s) ||
         !std::isfinite(lp.aoa_array_local.az_rad) || !std::isfinite(lp.aoa_array_local.el_rad) ||
         !std::isfinite(lp.aod_bs_local.az_rad) || !std::isfinite(lp.aod_bs_local.el_rad))
       continue;
+    usable[i] = true;
     const GlobalPath gp = toGlobalPath(lp, static_cast<int>(i), start.heading_rad, geometry_);
     if (-gp.theta.dot(gp.phi) < cos_tol) continue;
     is_los[i] = true;
@@ -321,8 +322,7 @@ FusedPoseEstimate FusedPoseEstimator::solve(const std::vector<LocalizationPath>&
   }
   for (std::size_t i = 0; i < paths.size(); ++i) {
     const LocalizationPath& lp = paths[i];
-    const bool valid_array = lp.array >= 0 && lp.array < radio::kNumEgoArrays;
-    if (!valid_array || !std::isfinite(lp.delay_rx_s) ||
+    if (!usable[i] ||
         (is_los[i] && los_of_array[static_cast<std::size_t>(lp.array)] != static_cast<int>(i))) {
       out.unused.push_back(static_cast<int>(i));
       continue;

@@ -3,6 +3,7 @@
 // the ground (LocalizationTestScene.h), BS at (120, -21, 5), the four roof arrays.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 #include <stdexcept>
@@ -230,6 +231,19 @@ TEST(FusedPose, TooFewPathsGiveNoEstimateWithReason) {
       firstOrderPaths(g, pose.centre, pose.heading, kClockError, true, nullptr, nullptr), bad);
   EXPECT_FALSE(nan_start.valid);
   EXPECT_NE(nan_start.summary.reason.find("start"), std::string::npos);
+}
+
+TEST(FusedPose, NonFinitePathIsLeftOut) {
+  const LocalizationGeometry g;
+  const FusedPoseEstimator fused(g);
+  const Pose pose = kPoses[2];
+  std::vector<LocalizationPath> paths =
+      firstOrderPaths(g, pose.centre, pose.heading, kClockError, true, nullptr, nullptr);
+  paths[1].aod_bs_local.el_rad = std::nan("");
+  const FusedPoseEstimate e = fused.solve(paths, perturbedStart(pose));
+  ASSERT_TRUE(e.valid) << e.summary.reason;
+  EXPECT_NE(std::find(e.unused.begin(), e.unused.end(), 1), e.unused.end());
+  EXPECT_LT((e.position_m - pose.centre).norm(), 1e-6);
 }
 
 TEST(FusedPose, OptionErrorsNameTheField) {
