@@ -60,6 +60,10 @@ bool ChannelFisherOptions::IsValid(std::string* why) const {
     if (why) *why = "min_path_energy_snr must be a finite number >= 0";
     return false;
   }
+  if (max_paths < 0) {
+    if (why) *why = "max_paths must be >= 0 (0: no limit)";
+    return false;
+  }
   if (!(max_below_strongest_db > 0.0)) {
     if (why) *why = "max_below_strongest_db must be > 0 (inf: keep every path)";
     return false;
@@ -301,6 +305,15 @@ ArrayChannelFisher ChannelFisher::compute(const std::vector<LocalPath>& paths,
   std::vector<int> use;
   for (std::size_t k = 0; k < paths.size(); ++k)
     if (out.energy_snr[k] >= floor && out.energy_snr[k] > 0.0) use.push_back(static_cast<int>(k));
+  if (options_.max_paths > 0 && static_cast<int>(use.size()) > options_.max_paths) {
+    // The most energetic max_paths, kept in path order.
+    std::vector<int> by_energy = use;
+    std::stable_sort(by_energy.begin(), by_energy.end(),
+                     [&](int a, int b) { return out.energy_snr[a] > out.energy_snr[b]; });
+    by_energy.resize(static_cast<std::size_t>(options_.max_paths));
+    std::sort(by_energy.begin(), by_energy.end());
+    use = by_energy;
+  }
   out.paths = use;
   if (use.empty()) return out;
   const int num_paths = static_cast<int>(use.size());

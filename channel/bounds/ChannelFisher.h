@@ -44,6 +44,12 @@ struct ChannelFisherOptions {
   /// energy; leaving a path out treats it as known, so the bound stays a lower bound. Default
   /// 40 dB (the cost of the information grows with the square of the paths kept).
   double max_below_strongest_db = 40.0;
+  /// At most this many paths (the most energetic) per array enter the information, >= 0 (0: no
+  /// limit). Leaving the others out treats them as known, so the bound stays a lower bound.
+  /// Default 12, the authors' export's paths per array: with diffuse scattering and
+  /// diffraction our tracer gives 20-25 paths per array within 40 dB, and the cost grows with
+  /// the cube of the paths kept (16 ms per step for the bound alone in the default run).
+  int max_paths = 12;
 
   bool IsValid(std::string* why) const;
 };

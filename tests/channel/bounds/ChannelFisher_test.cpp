@@ -423,10 +423,41 @@ TEST(ChannelFisher, WeakPathsAreLeftOutAndUnmeasuredArraysGiveNothing) {
   EXPECT_EQ(none.information.rows(), 0);
 }
 
+// max_paths keeps the most energetic paths; the others are treated as known, so the kept
+// paths' bounds can only shrink (no nuisance coupling to them): still a lower bound.
+TEST(ChannelFisher, MaxPathsKeepsTheStrongestAndStaysALowerBound) {
+  const radio::RadioOptions radio = quietRadio();
+  radio::MeasurementSynthesizer synth(radio);
+  const std::vector<Path> paths = threePaths();
+  const radio::Measurements m =
+      synthesize(synth, paths, plan(paths, synth.bs(), synth.layout(), 12));
+  const std::vector<LocalPath> local =
+      ChannelFisher::localPaths(paths, 0, kHeading, kWindowStart, synth.bs(), synth.layout());
+  ChannelFisherOptions all_paths;
+  all_paths.max_paths = 0;
+  const ArrayChannelFisher a = ChannelFisher(radio, all_paths).compute(local, m.arrays[0], m);
+  ChannelFisherOptions one;
+  one.max_paths = 1;
+  const ArrayChannelFisher b = ChannelFisher(radio, one).compute(local, m.arrays[0], m);
+  ASSERT_EQ(a.paths.size(), 3u);
+  ASSERT_EQ(b.paths.size(), 1u);
+  const int kept = b.paths[0];
+  for (std::size_t k = 0; k < paths.size(); ++k)
+    EXPECT_GE(b.energy_snr[kept], b.energy_snr[k]);  // the most energetic one
+  ASSERT_TRUE(a.bounds[kept].valid && b.bounds[kept].valid);
+  EXPECT_LE(b.bounds[kept].delay_s, a.bounds[kept].delay_s * (1.0 + 1e-12));
+  EXPECT_LE(b.bounds[kept].aoa_az_rad, a.bounds[kept].aoa_az_rad * (1.0 + 1e-12));
+}
+
 TEST(ChannelFisher, RejectsBadOptions) {
   ChannelFisherOptions o;
   o.min_path_energy_snr = -1.0;
   EXPECT_THROW(ChannelFisher(quietRadio(), o), std::invalid_argument);
+  o = {};
+  o.max_paths = -1;
+  std::string why;
+  EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_NE(why.find("max_paths"), std::string::npos) << why;
 }
 
 }  // namespace
