@@ -54,16 +54,19 @@ double sideOf(const Face& f, const Eigen::Vector3d& p) {
 }  // namespace
 
 ScatteringParameters faceScattering(const Scene& scene, const Face& face,
-                                    const ScatteringParameters& ground,
-                                    const ScatteringParameters& vehicle) {
+                                    const DiffuseSettings& settings) {
   switch (face.kind) {
     case SurfaceKind::kGround:
-      return ground;
+      return settings.ground;
     case SurfaceKind::kVehicle:
-      return vehicle;
+      return settings.vehicle;
     case SurfaceKind::kBuilding: {
       const Building& b = scene.buildings()[static_cast<std::size_t>(face.owner)];
-      return b.scattering ? *b.scattering : defaultScattering(b.material);
+      if (b.scattering) return *b.scattering;
+      if (b.material == MaterialId::kConcrete || b.material == MaterialId::kBrick)
+        return settings.concrete;
+      if (b.material == MaterialId::kGlass) return settings.glass;
+      return defaultScattering(b.material);
     }
     case SurfaceKind::kOther:
       break;
@@ -98,7 +101,7 @@ DiffuseScatterer::DiffuseScatterer(const Scene& scene, const radio::BsArray& bs,
     const bool on =
         face.kind == SurfaceKind::kGround ? settings_.tile_ground : settings_.tile_buildings;
     if (!on) continue;
-    if (faceScattering(scene, face, settings_.ground, settings_.vehicle).s <= 0.0) continue;
+    if (faceScattering(scene, face, settings_).s <= 0.0) continue;
     tileFace(scene, g, &tile_centres_, &tile_areas_, &tile_ids_);
     num_static_tiles_ += static_cast<int>(tile_centres_.size());
     // Direct illumination, then one run per mirror, so that each run is one face and source.
@@ -118,8 +121,7 @@ DiffuseScatterer::DiffuseScatterer(const Scene& scene, const radio::BsArray& bs,
       if (f == g) continue;
       const Face& mirror = faces[static_cast<std::size_t>(f)];
       const Eigen::Vector3d& image = images[m];
-      const ScatteringParameters mirror_er =
-          faceScattering(scene, mirror, settings_.ground, settings_.vehicle);
+      const ScatteringParameters mirror_er = faceScattering(scene, mirror, settings_);
       const int begin = static_cast<int>(static_.size());
       for (std::size_t t = 0; t < tile_centres_.size(); ++t) {
         const Eigen::Vector3d& c = tile_centres_[t];
@@ -227,7 +229,7 @@ bool DiffuseScatterer::illuminate(const Scene& scene, int face_index, const Eige
                                   double source_amplitude, int bounce_face,
                                   const Eigen::Vector3d& bounce, Illumination* out) const {
   const Face& face = scene.faces()[static_cast<std::size_t>(face_index)];
-  const ScatteringParameters er = faceScattering(scene, face, settings_.ground, settings_.vehicle);
+  const ScatteringParameters er = faceScattering(scene, face, settings_);
   const Eigen::Vector3d d = c - source;
   const double r_i = d.norm();
   if (r_i < 1e-6 || er.s <= 0.0) return false;

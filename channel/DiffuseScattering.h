@@ -42,6 +42,9 @@ struct DiffuseSettings {
   double ground_margin_m = 10.0;
   ScatteringParameters ground;
   ScatteringParameters vehicle;
+  /// Buildings of concrete or brick, and of glass, without their own parameters in the scene.
+  ScatteringParameters concrete = defaultScattering(MaterialId::kConcrete);
+  ScatteringParameters glass = defaultScattering(MaterialId::kGlass);
   ElementPattern bs_pattern = ElementPattern::k3gpp38901;
   ElementPattern ego_pattern = ElementPattern::k3gpp38901;
   double min_power_linear = 0.0;  ///< paths with |gain|^2 below this are dropped
@@ -49,11 +52,11 @@ struct DiffuseSettings {
   std::uint64_t seed = 0x5eedd1ffu;
 };
 
-/// The ER parameters of a face: its building's (scene file), else its material's default;
-/// the ground's and vehicles' from the settings.
+/// The ER parameters of a face: its building's (scene file), else the settings' concrete
+/// (concrete, brick) or glass class, else its material's default; the ground's and vehicles'
+/// from the settings.
 ScatteringParameters faceScattering(const Scene& scene, const Face& face,
-                                    const ScatteringParameters& ground,
-                                    const ScatteringParameters& vehicle);
+                                    const DiffuseSettings& settings);
 
 class DiffuseScatterer {
  public:

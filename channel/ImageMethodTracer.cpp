@@ -116,6 +116,8 @@ bool ImageMethodTracerOptions::IsValid(std::string* why) const {
   std::string er_why;
   if (!ground_scattering.IsValid(&er_why, "ground_scattering.")) return bad(er_why);
   if (!vehicle_scattering.IsValid(&er_why, "vehicle_scattering.")) return bad(er_why);
+  if (!concrete_scattering.IsValid(&er_why, "concrete_scattering.")) return bad(er_why);
+  if (!glass_scattering.IsValid(&er_why, "glass_scattering.")) return bad(er_why);
   if (reflect_off_ground &&
       !materialOk(ground_material, *this, "ImageMethodTracerOptions.ground_material", why))
     return false;
@@ -164,21 +166,22 @@ ImageMethodTracer::ImageMethodTracer(Scene scene, radio::BsArray bs, radio::EgoA
     return fresnelReflection(eta, cos_incidence);
   };
   if (options_.diffuse) {
+    DiffuseSettings ds;
+    ds.ground = options_.ground_scattering;
+    ds.vehicle = options_.vehicle_scattering;
+    ds.concrete = options_.concrete_scattering;
+    ds.glass = options_.glass_scattering;
     for (int f = 0; f < scene_.numStaticFaces(); ++f) {
       const Face& face = scene_.faces()[static_cast<std::size_t>(f)];
-      static_roughness_.push_back(erSpecularFactor(
-          faceScattering(scene_, face, options_.ground_scattering, options_.vehicle_scattering)));
+      static_roughness_.push_back(erSpecularFactor(faceScattering(scene_, face, ds)));
     }
     vehicle_roughness_ = erSpecularFactor(options_.vehicle_scattering);
-    DiffuseSettings ds;
     ds.wavelength_m = wavelength_m_;
     ds.tile_size_m = options_.tile_size_m;
     ds.two_hop = options_.diffuse_two_hop;
     ds.tile_buildings = options_.reflect_off_buildings;
     ds.tile_ground = options_.reflect_off_ground;
     ds.tile_vehicles = options_.reflect_off_vehicles;
-    ds.ground = options_.ground_scattering;
-    ds.vehicle = options_.vehicle_scattering;
     ds.bs_pattern = options_.bs_pattern;
     ds.ego_pattern = options_.ego_pattern;
     ds.min_power_linear =

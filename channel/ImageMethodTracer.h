@@ -84,10 +84,13 @@ struct ImageMethodTracerOptions {
   double diffuse_min_gain_db = -150.0;
   /// Strongest diffuse paths kept per array, [1, 4096].
   int diffuse_max_paths = 32;
-  /// ER parameters of the ground and of the vehicles (buildings: per material, or per polygon
-  /// in the scene file).
+  /// ER parameters of the ground, the vehicles, and the buildings of concrete or brick and of
+  /// glass (a polygon's own scattering_* parameters in the scene file win; other building
+  /// materials keep defaultScattering).
   ScatteringParameters ground_scattering = defaultScattering(MaterialId::kConcrete);
   ScatteringParameters vehicle_scattering = defaultScattering(MaterialId::kMetal);
+  ScatteringParameters concrete_scattering = defaultScattering(MaterialId::kConcrete);
+  ScatteringParameters glass_scattering = defaultScattering(MaterialId::kGlass);
 
   // Edge diffraction, UTD (EdgeDiffraction.h); off by default.
   /// Adds BS -> edge -> array paths at the buildings' and vehicles' convex edges.

@@ -18,6 +18,7 @@
 #include "cosim/commands/RunCommand.h"
 #include "cosim/commands/SweepCommand.h"
 #include "cosim/commands/TraceCommand.h"
+#include "cosim/commands/TraceCompareCommand.h"
 #include "cosim/commands/TrainCommand.h"
 #include "cosim/config/CosimConfig.h"
 #include "cosim/config/ResourcePaths.h"
@@ -116,8 +117,17 @@ int traceCmd(int argc, char** argv) {
   std::string at;
   po::options_description desc("cosim trace");
   addCommon(&desc, &a, true);
-  desc.add_options()("at", po::value<std::string>(&at)->required(),
+  TraceCompareRequest compare;
+  desc.add_options()("at", po::value<std::string>(&at),
                      "ego pose X,Y,HEADING_DEG (centre, degrees CCW from +x)")(
+      "compare", po::value<std::string>(&compare.dir),
+      "instead of --at: trace at the ego poses of an export in the authors' format (e.g. "
+      "data/authors_raytrace/ds1) and print our channel statistics beside theirs "
+      "(docs/ray_tracer.md); --out DIR gets comparison.md, comparison.csv, samples.csv")(
+      "every", po::value<int>(&compare.every)->default_value(1),
+      "with --compare: every Nth snapshot, N >= 1")(
+      "export-tx-power-dbm", po::value<double>(&compare.export_tx_power_dbm)->default_value(0.0),
+      "with --compare: the transmit power the export's path powers refer to [dBm]")(
       "order", po::value<int>(&request.order),
       "reflection order 0..3 (default raytrace.max_order)")(
       "scene", po::value<std::string>(&request.scene_file),
@@ -128,6 +138,16 @@ int traceCmd(int argc, char** argv) {
                           "the step of --traffic to use")(
       "plot", po::value<std::string>(&request.plot_file), "write a top-view PNG");
   if (!parse(argc, argv, desc, "trace", configKeysHelp())) return 0;
+  if (!compare.dir.empty()) {
+    if (!at.empty()) throw ConfigError("--at and --compare exclude each other");
+    compare.out_dir = a.out;
+    compare.overwrite = a.overwrite;
+    std::string effective;
+    const CosimConfig config = loadCosimConfig(a.config, a.sets, &effective);
+    runTraceCompare(config, effective, compare);
+    return 0;
+  }
+  if (at.empty()) throw ConfigError("--at X,Y,HEADING_DEG (or --compare DIR) is required");
   parsePose(at, &request);
   request.out_dir = a.out;
   request.overwrite = a.overwrite;

@@ -244,6 +244,15 @@ ConfigSchema makeConfigSchema(CosimConfig* c) {
               "vehicles' ER scattering coefficient S", R{0, 1});
   s.addInt("raytrace.vehicle_scattering_alpha_r", &rt.vehicle_scattering.alpha_r,
            "vehicles' ER lobe exponent alpha_R", R{0, channel::kMaxLobeExponent});
+  s.addDouble("raytrace.concrete_scattering_s", &rt.concrete_scattering.s,
+              "concrete and brick buildings' ER scattering coefficient S", R{0, 1});
+  s.addInt("raytrace.concrete_scattering_alpha_r", &rt.concrete_scattering.alpha_r,
+           "concrete and brick buildings' ER lobe exponent alpha_R",
+           R{0, channel::kMaxLobeExponent});
+  s.addDouble("raytrace.glass_scattering_s", &rt.glass_scattering.s,
+              "glass buildings' ER scattering coefficient S", R{0, 1});
+  s.addInt("raytrace.glass_scattering_alpha_r", &rt.glass_scattering.alpha_r,
+           "glass buildings' ER lobe exponent alpha_R", R{0, channel::kMaxLobeExponent});
   s.addBool("raytrace.diffraction", &rt.diffraction,
             "UTD edge diffraction at building and vehicle edges");
   s.addDouble("raytrace.diffraction_min_gain_db", &rt.diffraction_min_gain_db,
