@@ -49,9 +49,9 @@ ScatteringParameters defaultScattering(MaterialId material) {
       p.s = 0.3;
       p.alpha_r = 4;
       break;
-    case MaterialId::kGlass:
-      p.s = 0.1;
-      p.alpha_r = 8;
+    case MaterialId::kGlass:  // glass facades: frames and mullions (fit on ds1, ray_tracer.md)
+      p.s = 0.3;
+      p.alpha_r = 4;
       break;
     case MaterialId::kMetal:
       p.s = 0.2;

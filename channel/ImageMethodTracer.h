@@ -76,8 +76,9 @@ struct ImageMethodTracerOptions {
   /// Adds BS -> tile -> array paths (and BS -> specular bounce -> tile -> array), and scales
   /// every specular reflection by sqrt(1 - S^2) of its face.
   bool diffuse = false;
-  /// Tile edge, m, [0.05, 20]: 1 m at 73 GHz (docs/ray_tracer.md, "Tile size").
-  double tile_size_m = 1.0;
+  /// Tile edge, m, [0.05, 20]: 1.5 m, fitted on the authors' ds1 (docs/ray_tracer.md, "Tile
+  /// size", "Comparison with the authors' channels").
+  double tile_size_m = 1.5;
   /// Also the two-hop diffuse paths BS -> specular bounce on a static face -> tile -> array.
   bool diffuse_two_hop = true;
   /// Diffuse paths with 20 log10 |gain| below this are dropped, dB, finite, < 0.
