@@ -77,7 +77,9 @@ BENCHMARK(BM_TraceStep)
     ->Unit(benchmark::kMicrosecond);
 
 // Diffuse scattering and edge diffraction on top of specular order 2. Args: diffuse, diffraction,
-// vehicles, tile size in cm. Counters: paths per array, static tiles and illuminations.
+// vehicles, tile size in cm, paths kept per array of each kind (0: the options' defaults 32 /
+// 16; 12 in scenarios/urban_canyon/default.ini). Counters: paths per array, static tiles and
+// illuminations.
 void BM_TraceStepFeatures(benchmark::State& state) {
   ImageMethodTracerOptions options;
   options.max_order = 2;
@@ -85,6 +87,10 @@ void BM_TraceStepFeatures(benchmark::State& state) {
   options.diffuse = state.range(0) != 0;
   options.diffraction = state.range(1) != 0;
   options.tile_size_m = 0.01 * static_cast<double>(state.range(3));
+  if (state.range(4) > 0) {
+    options.diffuse_max_paths = static_cast<int>(state.range(4));
+    options.diffraction_max_paths = static_cast<int>(state.range(4));
+  }
   ImageMethodTracer tracer(canyonScene(), canyon::radio::BsArray{}, canyon::radio::EgoArrayLayout{},
                            options);
   const TrafficSnapshot snap = defaultSnapshot(static_cast<int>(state.range(2)));
@@ -105,15 +111,18 @@ void BM_TraceStepFeatures(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_TraceStepFeatures)
-    ->ArgNames({"diffuse", "diffraction", "vehicles", "tile_cm"})
-    ->Args({0, 0, 50, 100})
-    ->Args({1, 0, 50, 100})
-    ->Args({0, 1, 50, 100})
-    ->Args({1, 1, 0, 100})
-    ->Args({1, 1, 25, 100})
-    ->Args({1, 1, 50, 100})
-    ->Args({1, 1, 50, 50})
-    ->Args({1, 1, 50, 200})
+    ->ArgNames({"diffuse", "diffraction", "vehicles", "tile_cm", "kept"})
+    ->Args({0, 0, 50, 100, 0})
+    ->Args({1, 0, 50, 100, 0})
+    ->Args({0, 1, 50, 100, 0})
+    ->Args({1, 1, 0, 100, 0})
+    ->Args({1, 1, 25, 100, 0})
+    ->Args({1, 1, 50, 100, 0})
+    ->Args({1, 1, 50, 50, 0})
+    ->Args({1, 1, 50, 200, 0})
+    ->Args({1, 1, 50, 150, 0})
+    ->Args({1, 1, 25, 150, 12})
+    ->Args({1, 1, 50, 150, 12})
     ->Unit(benchmark::kMicrosecond);
 
 // Construction with diffuse on (static tiles, BS-side visibility, two-hop illuminations), per
