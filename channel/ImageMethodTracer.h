@@ -76,18 +76,22 @@ struct ImageMethodTracerOptions {
   /// Adds BS -> tile -> array paths (and BS -> specular bounce -> tile -> array), and scales
   /// every specular reflection by sqrt(1 - S^2) of its face.
   bool diffuse = false;
-  /// Tile edge, m, [0.05, 20]: 1 m at 73 GHz (docs/ray_tracer.md, "Tile size").
-  double tile_size_m = 1.0;
+  /// Tile edge, m, [0.05, 20]: 1.5 m, fitted on the authors' ds1 (docs/ray_tracer.md, "Tile
+  /// size", "Comparison with the authors' channels").
+  double tile_size_m = 1.5;
   /// Also the two-hop diffuse paths BS -> specular bounce on a static face -> tile -> array.
   bool diffuse_two_hop = true;
   /// Diffuse paths with 20 log10 |gain| below this are dropped, dB, finite, < 0.
   double diffuse_min_gain_db = -150.0;
   /// Strongest diffuse paths kept per array, [1, 4096].
   int diffuse_max_paths = 32;
-  /// ER parameters of the ground and of the vehicles (buildings: per material, or per polygon
-  /// in the scene file).
+  /// ER parameters of the ground, the vehicles, and the buildings of concrete or brick and of
+  /// glass (a polygon's own scattering_* parameters in the scene file win; other building
+  /// materials keep defaultScattering).
   ScatteringParameters ground_scattering = defaultScattering(MaterialId::kConcrete);
   ScatteringParameters vehicle_scattering = defaultScattering(MaterialId::kMetal);
+  ScatteringParameters concrete_scattering = defaultScattering(MaterialId::kConcrete);
+  ScatteringParameters glass_scattering = defaultScattering(MaterialId::kGlass);
 
   // Edge diffraction, UTD (EdgeDiffraction.h); off by default.
   /// Adds BS -> edge -> array paths at the buildings' and vehicles' convex edges.
