@@ -207,7 +207,6 @@ const ArrayChannelEstimate& ArrayTracker::step(const radio::ArrayMeasurements& m
     planNext(radio_.sample_period_s);
     return estimate_;
   }
-  const double pre_fade_power = fade_steps_ > 0 ? fade_power_ : previous_strongest;
   fade_steps_ = 0;
   if (estimate_.num_detected == 0 || unexplained) {
     if (has_track_) ++counters_.losses;
@@ -253,7 +252,7 @@ const ArrayChannelEstimate& ArrayTracker::step(const radio::ArrayMeasurements& m
       // and the next step acquires without prior; after a swap the other paths hold the track.
       if (power_lost) ++counters_.losses;
       ++counters_.dominant_gone;
-      lost_power_ = std::max(pre_fade_power, has_reference_ ? reference_power_ : 0.0);
+      lost_power_ = std::max(dominant_power, has_reference_ ? reference_power_ : 0.0);
       degraded_steps_ = 0;
       next_probe_step_ = options_.degraded_reacquire_interval_steps;
       probe_interval_ =

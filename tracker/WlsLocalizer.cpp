@@ -299,7 +299,6 @@ SingleShotLocalizer::SingleShotLocalizer(LocalizationGeometry geometry, SingleSh
       clock_((detail::requireValid(options_, "SingleShotLocalizer"), options_.clock)) {}
 
 void SingleShotLocalizer::reset() {
-  clock_acquired_ = false;
   clock_.reset();
   no_fix_streak_ = 0;
   consistent_fixes_ = 0;
@@ -307,7 +306,7 @@ void SingleShotLocalizer::reset() {
 }
 
 double SingleShotLocalizer::predictedCTOff_m(double time_s) const {
-  if (!clock_acquired_) return std::numeric_limits<double>::quiet_NaN();
+  if (!clock_.initialised()) return std::numeric_limits<double>::quiet_NaN();
   return clock_.predict_m(time_s);
 }
 
@@ -322,7 +321,7 @@ SingleShotResult SingleShotLocalizer::step(double time_s,
   }
   out.heading_used_rad = comp.heading_used_rad;
 
-  if (!clock_acquired_) {
+  if (!clock_.initialised()) {
     // Initial access: v_c t_off from a WLS without the height rule (it is an unknown there),
     // then the paper's selection with that offset.
     out.initial_access = true;
@@ -346,15 +345,17 @@ SingleShotResult SingleShotLocalizer::step(double time_s,
 
   out.selection = selectPaths(comp.paths, out.height_rule_c_t_off_m, geometry_, options_.selection);
   out.fix = wls_.solve(out.selection.selected);
-  if (out.fix.ok() && clock_acquired_) {
+  if (out.fix.ok() && clock_.initialised()) {
     const double jump_m = std::abs(out.fix.c_t_off_m - out.height_rule_c_t_off_m);
-    const double gate_m =
-        options_.clock_gate_m + options_.clock_gate_growth_mps * (time_s - clock_.lastTime_s());
+    // The gate widens with the time since its reference.
+    const auto gate_after = [&](double since_s) {
+      return options_.clock_gate_m + options_.clock_gate_growth_mps * (time_s - since_s);
+    };
+    const double gate_m = gate_after(clock_.lastTime_s());
     // Gated fixes that agree with one another: the prediction, not they, is wrong.
     const bool agrees_with_rejected =
         rejected_streak_ > 0 &&
-        std::abs(out.fix.c_t_off_m - rejected_c_t_off_m_) <=
-            options_.clock_gate_m + options_.clock_gate_growth_mps * (time_s - rejected_time_s_);
+        std::abs(out.fix.c_t_off_m - rejected_c_t_off_m_) <= gate_after(rejected_time_s_);
     if (jump_m <= gate_m) {
       ++consistent_fixes_;
       rejected_streak_ = 0;
@@ -382,14 +383,13 @@ SingleShotResult SingleShotLocalizer::step(double time_s,
 
   if (out.fix.ok()) {
     // The Kalman update of the clock predictor used by the next height rule and gate.
-    if (!clock_acquired_) {
+    if (!clock_.initialised()) {
       clock_.initialise(time_s, out.fix.c_t_off_m);
     } else if (clock_.lastTime_s() < time_s) {
       clock_.update(time_s, out.fix.c_t_off_m);
     }
-    clock_acquired_ = true;
     no_fix_streak_ = 0;
-  } else if (clock_acquired_ && ++no_fix_streak_ >= options_.reacquire_after_no_fix) {
+  } else if (clock_.initialised() && ++no_fix_streak_ >= options_.reacquire_after_no_fix) {
     reset();  // the next step re-acquires the clock offset
   }
   return out;

@@ -201,7 +201,7 @@ class SingleShotLocalizer {
   SingleShotResult step(double time_s, const std::vector<LocalizationPath>& paths,
                         const OrientationInput& orientation);
 
-  bool clockAcquired() const { return clock_acquired_; }
+  bool clockAcquired() const { return clock_.initialised(); }
   /// Predicted v_c t_off at `time_s` (NaN before acquisition), m.
   double predictedCTOff_m(double time_s) const;
   double clockDrift_mps() const { return clock_.drift_mps(); }  ///< d(v_c t_off)/dt, m/s
@@ -211,7 +211,6 @@ class SingleShotLocalizer {
   LocalizationGeometry geometry_;
   SingleShotOptions options_;
   WlsLocalizer wls_;
-  bool clock_acquired_ = false;
   ClockPredictor clock_;
   int no_fix_streak_ = 0;
   int rejected_streak_ = 0;  ///< consecutive gated fixes agreeing with one another

@@ -4,12 +4,12 @@
 // the walls y = +6 and y = -24 and the ground, and synthetic second-order paths, built from the
 // geometry (truth) for the tests only.
 #include <gtest/gtest.h>
+#include <Eigen/Dense>
 #include <cmath>
 #include <cstdio>
 #include <limits>
 #include <random>
 #include <vector>
-#include <Eigen/Dense>
 #include "tracker/LocalizationMetrics.h"
 #include "tracker/OrientationCompensation.h"
 #include "tracker/PathSelection.h"
@@ -18,6 +18,19 @@
 namespace canyon::tracker {
 
 namespace test_scene {
+
+// Vehicle poses in the canyon the localization tests solve at.
+struct Pose {
+  Eigen::Vector2d centre;
+  double heading;
+};
+
+inline const Pose kPoses[] = {
+    {Eigen::Vector2d(100.0, -1.75), 0.0},
+    {Eigen::Vector2d(140.0, -5.25), 0.1},
+    {Eigen::Vector2d(60.0, -1.75), -0.05},
+    {Eigen::Vector2d(185.0, -8.75), 0.02},
+};
 
 struct Plane {
   Eigen::Vector3d point;
@@ -30,7 +43,7 @@ inline Eigen::Vector3d mirror(const Eigen::Vector3d& p, const Plane& pl) {
 
 // Where the segment a -> b crosses the plane; false if it does not (strictly inside).
 inline bool crossing(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Plane& pl,
-              Eigen::Vector3d* at) {
+                     Eigen::Vector3d* at) {
   const double den = (b - a).dot(pl.normal);
   if (std::abs(den) < 1e-12) return false;
   const double s = (pl.point - a).dot(pl.normal) / den;
@@ -53,8 +66,8 @@ inline double freeSpaceAmplitude(double length_m) {
 }
 
 inline LocalizationPath makePath(const LocalizationGeometry& g, int array, double heading,
-                          const Eigen::Vector3d& theta, const Eigen::Vector3d& phi, double length,
-                          double clock_error_s, double amplitude) {
+                                 const Eigen::Vector3d& theta, const Eigen::Vector3d& phi,
+                                 double length, double clock_error_s, double amplitude) {
   LocalizationPath p;
   p.array = array;
   p.gain_abs = amplitude;
@@ -71,10 +84,10 @@ inline bool visible(const LocalizationPath& p) {
 // LOS and first-order reflections (walls y = +6, y = -24, ground) for every array. kinds and
 // d_theta (array-to-scatterer distance, 0 for LOS) are optional outputs.
 inline std::vector<LocalizationPath> firstOrderPaths(const LocalizationGeometry& g,
-                                              const Eigen::Vector2d& centre, double heading,
-                                              double clock_error_s, bool visible_only,
-                                              std::vector<int>* kinds,
-                                              std::vector<double>* d_theta) {
+                                                     const Eigen::Vector2d& centre, double heading,
+                                                     double clock_error_s, bool visible_only,
+                                                     std::vector<int>* kinds,
+                                                     std::vector<double>* d_theta) {
   std::vector<LocalizationPath> out;
   const Eigen::Vector3d r_b = g.bs.position_world_m;
   const Plane planes[3] = {kWallNorth, kWallSouth, kGround};
@@ -109,9 +122,9 @@ inline std::vector<LocalizationPath> firstOrderPaths(const LocalizationGeometry&
 }
 
 // Second-order path BS -> plane1 -> plane2 -> array; false if it does not exist.
-inline bool secondOrderPath(const LocalizationGeometry& g, const Eigen::Vector2d& centre, double heading,
-                     int array, int plane1, int plane2, double clock_error_s,
-                     LocalizationPath* out) {
+inline bool secondOrderPath(const LocalizationGeometry& g, const Eigen::Vector2d& centre,
+                            double heading, int array, int plane1, int plane2, double clock_error_s,
+                            LocalizationPath* out) {
   const Plane planes[4] = {kWallNorth, kWallSouth, kGround, kCanopy};
   const Plane& p1 = planes[plane1];
   const Plane& p2 = planes[plane2];

@@ -26,17 +26,8 @@ namespace {
 
 using test_scene::firstOrderPaths;
 
-struct Pose {
-  Eigen::Vector2d centre;
-  double heading;
-};
-
-const Pose kPoses[] = {
-    {Eigen::Vector2d(100.0, -1.75), 0.0},
-    {Eigen::Vector2d(140.0, -5.25), 0.1},
-    {Eigen::Vector2d(60.0, -1.75), -0.05},
-    {Eigen::Vector2d(185.0, -8.75), 0.02},
-};
+using test_scene::kPoses;
+using test_scene::Pose;
 
 constexpr double kClockError = 7.3e-9;  // receiver clock error e, s
 
