@@ -8,6 +8,7 @@
 
 #include <Eigen/Geometry>
 
+#include "channel/RayDirection.h"
 #include "channel/radio/Constants.h"
 
 namespace canyon::channel {
@@ -34,13 +35,6 @@ std::uint64_t hashString(std::string_view s) {
   std::uint64_t h = 1469598103934665603ull;
   for (char c : s) h = (h ^ static_cast<unsigned char>(c)) * 1099511628211ull;
   return h;
-}
-
-double azimuthOf(const Eigen::Vector3d& u) {
-  return std::atan2(u.y(), u.x());
-}
-double elevationOf(const Eigen::Vector3d& u) {
-  return std::asin(std::clamp(u.z(), -1.0, 1.0));
 }
 
 double patternPeak(ElementPattern p) {

@@ -6,29 +6,13 @@
 
 #include <Eigen/Geometry>
 
+#include "channel/RayDirection.h"
 #include "channel/radio/Constants.h"
 
 namespace canyon::channel {
 namespace {
 
 using cd = std::complex<double>;
-
-double azimuthOf(const Eigen::Vector3d& u) {
-  return std::atan2(u.y(), u.x());
-}
-double elevationOf(const Eigen::Vector3d& u) {
-  return std::asin(std::clamp(u.z(), -1.0, 1.0));
-}
-
-Eigen::Vector3d verticalPolarisation(const Eigen::Vector3d& k) {
-  Eigen::Vector3d v = Eigen::Vector3d::UnitZ() - k.z() * k;
-  double norm = v.norm();
-  if (norm < 1e-9) {
-    v = Eigen::Vector3d::UnitX() - k.x() * k;
-    norm = v.norm();
-  }
-  return v / norm;
-}
 
 // Angle in [0, 2 pi).
 double wrapPositive(double a) {

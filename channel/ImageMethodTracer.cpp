@@ -13,6 +13,7 @@
 
 #include <Eigen/Geometry>
 
+#include "channel/RayDirection.h"
 #include "channel/radio/Constants.h"
 
 namespace canyon::channel {
@@ -22,17 +23,6 @@ constexpr double kFrontEpsM = 1e-9;       // strictly-in-front margin of side te
 constexpr double kFaceToleranceM = 1e-9;  // reflection point on a face's boundary counts
 constexpr double kBeamToleranceM = 1e-7;  // beam pruning is conservative by this much
 constexpr double kMinSegmentM = 1e-6;     // degenerate (zero-length) segments are dropped
-
-// Vertical polarisation of a wave travelling along unit `k`: e_z projected orthogonal to k.
-Eigen::Vector3d verticalPolarisation(const Eigen::Vector3d& k) {
-  Eigen::Vector3d v = Eigen::Vector3d::UnitZ() - k.z() * k;
-  double norm = v.norm();
-  if (norm < 1e-9) {  // travelling vertically: any transverse direction, fixed for determinism
-    v = Eigen::Vector3d::UnitX() - k.x() * k;
-    norm = v.norm();
-  }
-  return v / norm;
-}
 
 std::complex<double> dotReal(const Eigen::Vector3d& a, const Eigen::Vector3cd& b) {
   return a.x() * b.x() + a.y() * b.y() + a.z() * b.z();
@@ -56,13 +46,6 @@ void reflectField(const Eigen::Vector3d& k_in, const Eigen::Vector3d& n,
   const std::complex<double> e_s = dotReal(s, *e);
   const std::complex<double> e_p = dotReal(p_in, *e);
   for (int i = 0; i < 3; ++i) (*e)(i) = gamma.te * e_s * s(i) + gamma.tm * e_p * p_out(i);
-}
-
-double azimuthOf(const Eigen::Vector3d& u) {
-  return std::atan2(u.y(), u.x());
-}
-double elevationOf(const Eigen::Vector3d& u) {
-  return std::asin(std::clamp(u.z(), -1.0, 1.0));
 }
 
 bool materialOk(MaterialId id, const ImageMethodTracerOptions& o, const std::string& field,
