@@ -10,7 +10,7 @@
 // A two-state Kalman filter, x = [v_c t_off (m), d(v_c t_off)/dt (m/s)], of the usual
 // oscillator model: the offset integrates the drift, the drift is a random walk,
 //     x_k = F x_{k-1} + w,  F = [1 dt; 0 1],
-//     Q = q [dt^3/3 dt^2/2; dt^2/2 dt]    (q = drift_walk_mps2_per_hz^2... see the option),
+//     Q = q [dt^3/3 dt^2/2; dt^2/2 dt],  q = drift_walk_mps_per_sqrt_s^2,
 // measured by the fix's v_c t_off with variance fix_sd_m^2. The drift is kept within the
 // oscillator's physical bound |drift| <= max_drift_mps. Unlike an alpha-beta predictor with
 // alpha = 1, one wrong fix moves the prediction by its Kalman gain only, and cannot turn into a
