@@ -5,7 +5,8 @@ Reads EVAL_DIR/steps.csv and EVAL_DIR/summary.json and writes (default: next to 
   nets_eval.png  (a) CDF of VO-ChAT's orientation error, (b) CDFs of the position error of WLS
                  with the VO-ChAT / true / no orientation, the EKF, VP-ChAT and the UKF, as the
                  paper's Fig. 7a and Fig. 9;
-  table.md       the 50 / 80 / 95th percentiles (markdown), next to the paper's values.
+  table.md       the 50 / 80 / 95th percentiles and the availability (share of the steps the
+                 estimator gave an output; markdown), next to the paper's values.
 Files are written to temporary names, then renamed.
 """
 import csv
@@ -26,6 +27,7 @@ POSITION = [
     ("wls_true_orientation", "wls_true_err_m", "WLS, true orientation", None),
     ("ekf", "ekf_err_m", "EKF (on the VO-ChAT WLS fixes)", None),
     ("ukf_dataset_run", "ukf_err_m", "UKF [Bader 2024] (dataset run)", None),
+    ("fused", "fused_err_m", "fused 4-array pose", None),
     ("vpchat_else_ekf", "vpchat_or_ekf_err_m", "VP-ChAT, EKF where it did not run", None),
     ("vpchat", "vpchat_err_m", "VP-ChAT (steps it ran)", (0.15, 0.27, 0.43)),
 ]
@@ -55,7 +57,10 @@ def percentiles_row(name, stats, paper):
         return None
     cells = [f"{stats['p50']:.3f}", f"{stats['p80']:.3f}", f"{stats['p95']:.3f}"]
     ref = " / ".join(f"{p:g}" for p in paper) if paper else ""
-    return f"| {name} | " + " | ".join(cells) + f" | {stats.get('steps', '')} | {ref} |"
+    avail = stats.get("availability")
+    avail = f"{100 * avail:.1f} %" if avail is not None else ""
+    return (f"| {name} | " + " | ".join(cells) + f" | {stats.get('steps', '')} | {avail} | "
+            f"{ref} |")
 
 
 def main(argv):
@@ -75,6 +80,11 @@ def main(argv):
         sys.stderr.write(f"plot_nets_eval.py: cannot read {src}: {e}\n")
         return 1
 
+    # VP-ChAT's input: the WLS fix (the paper's) or the fused pose (cosim train vp --fix).
+    fix = summary.get("vpchat_fix")
+    position = [(k, c, f"{lab}, corrects the {fix}" if fix and k.startswith("vpchat") else lab, p)
+                for k, c, lab, p in POSITION]
+
     fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(11, 4.2))
     orient = column(rows, "orientation_error_deg")
     cdf(ax1, orient, "VO-ChAT", color="tab:red", lw=1.6)
@@ -91,9 +101,9 @@ def main(argv):
     ax1.legend(fontsize=8, loc="lower right")
     ax1.set_title("(a) orientation tracking, test trajectories", fontsize=10)
 
-    styles = ["tab:gray", "tab:blue", "tab:cyan", "tab:orange", "tab:purple", "tab:pink",
-              "tab:red"]
-    for (key, col, label, _), color in zip(POSITION, styles):
+    styles = ["tab:gray", "tab:blue", "tab:cyan", "tab:orange", "tab:purple", "tab:green",
+              "tab:pink", "tab:red"]
+    for (key, col, label, _), color in zip(position, styles):
         cdf(ax2, column(rows, col), label, color=color, lw=1.6 if key == "vpchat" else 1.1)
     for q, p in zip((0.5, 0.8, 0.95), POSITION[-1][3]):
         ax2.plot([p], [q], "k+", ms=8)
@@ -111,8 +121,8 @@ def main(argv):
     os.replace(tmp, png)
 
     lines = [
-        "| estimator | p50 | p80 | p95 | steps | paper p50 / p80 / p95 |",
-        "| --- | --- | --- | --- | --- | --- |",
+        "| estimator | p50 | p80 | p95 | steps | availability | paper p50 / p80 / p95 |",
+        "| --- | --- | --- | --- | --- | --- | --- |",
     ]
     o = summary.get("orientation_error_deg", {}).get("vochat")
     row = percentiles_row("VO-ChAT orientation error [deg]", o, PAPER_ORIENTATION)
@@ -124,7 +134,7 @@ def main(argv):
         if row:
             lines.append(row)
     pos = summary.get("position_error_m", {})
-    for key, _, label, paper in POSITION:
+    for key, _, label, paper in position:
         row = percentiles_row(label + " [m]", pos.get(key), paper)
         if row:
             lines.append(row)

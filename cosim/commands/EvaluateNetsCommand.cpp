@@ -62,10 +62,10 @@ void runEvaluateNets(const EvaluateRequest& r, std::ostream& progress) {
          "vochat_valid,vochat_heading_deg,orientation_error_deg,prior_orientation_error_deg,"
          "ekf_orientation_error_deg,wls_vochat_err_m,"
          "wls_true_err_m,wls_none_err_m,ekf_err_m,vpchat_err_m,vpchat_or_ekf_err_m,ukf_err_m,nets_"
-         "ms,wls_position_dop\n";
+         "ms,wls_position_dop,fused_err_m\n";
   csv << std::setprecision(9);
   std::vector<double> orient, orient_prior, orient_ekf, wls_vo, wls_true, wls_none, ekf, vpc,
-      vpc_ekf, ukf, nets_ms;
+      vpc_ekf, ukf, fused, nets_ms;
   int steps = 0;
   const auto err = [](bool ok, const Eigen::Vector2d& est, const Eigen::Vector2d& truth) {
     return ok ? (est - truth).norm() : std::numeric_limits<double>::quiet_NaN();
@@ -112,6 +112,7 @@ void runEvaluateNets(const EvaluateRequest& r, std::ostream& progress) {
       // What the loop outputs: VP-ChAT where it ran, the EKF elsewhere.
       const double e_vp_ekf = p.vpchat_valid ? e_vp : e_ekf;
       const double e_ukf = err(s.ukf.valid, s.ukf.xy_m, s.true_xy_m);
+      const double e_fused = err(p.fused_valid, p.fused_m, s.true_xy_m);
       const auto keep = [](std::vector<double>* v, double x) {
         if (std::isfinite(x)) v->push_back(x);
       };
@@ -125,6 +126,7 @@ void runEvaluateNets(const EvaluateRequest& r, std::ostream& progress) {
       keep(&vpc, e_vp);
       keep(&vpc_ekf, e_vp_ekf);
       keep(&ukf, e_ukf);
+      keep(&fused, e_fused);
       nets_ms.push_back(p.nets_ms);
       ++steps;
       csv << rec.index << ',' << s.step << ',' << s.time_s << ',' << s.true_xy_m.x() << ','
@@ -134,7 +136,7 @@ void runEvaluateNets(const EvaluateRequest& r, std::ostream& progress) {
           << cell(e_prior) << ',' << cell(e_ekf_heading) << ',' << cell(e_wls) << ','
           << cell(e_true) << ',' << cell(e_none) << ',' << cell(e_ekf) << ',' << cell(e_vp) << ','
           << cell(e_vp_ekf) << ',' << cell(e_ukf) << ',' << cell(p.nets_ms) << ','
-          << cell(p.wls_ok ? p.wls_position_dop : NAN) << '\n';
+          << cell(p.wls_ok ? p.wls_position_dop : NAN) << ',' << cell(e_fused) << '\n';
     }
     progress << "trajectory " << rec.index << ": " << rec.steps.size() << " steps\n";
   }
@@ -145,6 +147,7 @@ void runEvaluateNets(const EvaluateRequest& r, std::ostream& progress) {
   summary["data"] = r.data_file;
   summary["vochat_model"] = r.vo_model;
   summary["vpchat_model"] = r.vp_model;
+  if (chat.hasPositionNet()) summary["vpchat_fix"] = tracker::nets::toString(chat.positionFix());
   summary["split"] = r.split;
   summary["trajectories"] = static_cast<int>(records.size());
   summary["steps"] = steps;
@@ -154,6 +157,7 @@ void runEvaluateNets(const EvaluateRequest& r, std::ostream& progress) {
     nlohmann::ordered_json& j = summary[group][name];
     j = percentileSummary(v);
     j["steps"] = static_cast<int>(v.size());
+    j["availability"] = steps > 0 ? static_cast<double>(v.size()) / steps : 0.0;
   };
   stat("orientation_error_deg", "vochat", orient);
   stat("orientation_error_deg", "road_direction_prior", orient_prior);
@@ -165,6 +169,7 @@ void runEvaluateNets(const EvaluateRequest& r, std::ostream& progress) {
   stat("position_error_m", "vpchat", vpc);
   stat("position_error_m", "vpchat_else_ekf", vpc_ekf);
   stat("position_error_m", "ukf_dataset_run", ukf);
+  stat("position_error_m", "fused", fused);
   stat("timing_ms_per_step", "nets", nets_ms);
   writeFileAtomically(out.file("summary.json"), summaryFileText(summary) + "\n");
   out.commit();
@@ -174,9 +179,10 @@ void runEvaluateNets(const EvaluateRequest& r, std::ostream& progress) {
     std::vector<double> s = v;
     std::sort(s.begin(), s.end());
     char buf[200];
-    std::snprintf(buf, sizeof buf, "%-24s %6.3f %6.3f %6.3f  (%zu steps)\n", name,
+    std::snprintf(buf, sizeof buf, "%-24s %6.3f %6.3f %6.3f  (%zu steps, %.1f %%)\n", name,
                   tracker::percentileOfSorted(s, 50), tracker::percentileOfSorted(s, 80),
-                  tracker::percentileOfSorted(s, 95), s.size());
+                  tracker::percentileOfSorted(s, 95), s.size(),
+                  steps > 0 ? 100.0 * static_cast<double>(s.size()) / steps : 0.0);
     progress << buf;
   };
   progress << "                          p50    p80    p95\n";
@@ -190,6 +196,7 @@ void runEvaluateNets(const EvaluateRequest& r, std::ostream& progress) {
   line("VP-ChAT [m]", vpc);
   line("VP-ChAT, else EKF [m]", vpc_ekf);
   line("UKF (dataset run) [m]", ukf);
+  line("fused pose [m]", fused);
   line("nets per step [ms]", nets_ms);
   progress << "wrote " << r.out_dir << "/steps.csv and summary.json\n";
 }

@@ -273,14 +273,15 @@ void runTrain(const TrainRequest& r, std::ostream& progress) {
     ChatTracker vo_only(std::move(vo), std::nullopt, geometryOf(inputs));
     const std::vector<std::vector<ReplayStep>> vo_replays = replayAll(train, vo_only, prior);
     const PositionDataset data = tracker::nets::positionSamples(
-        labelledTrajectories(train, &vo_replays), vo_only.inputs().options(),
+        labelledTrajectories(train, &vo_replays, r.fix), vo_only.inputs().options(),
         tracker::nets::HistorySource::kTruth);
     progress << "VP-ChAT: " << train.size() << " train trajectories, " << data.size()
-             << " samples (fixes by WLS with VO-ChAT's own-history headings from " << r.vo_model
-             << ")\n";
+             << " samples (fixes: " << tracker::nets::toString(r.fix)
+             << ", with VO-ChAT's own-history headings from " << r.vo_model << ")\n";
     tracker::nets::PositionNetOptions o;
     o.chansta.history_length = c.history_length;
     o.chansta.num_paths = c.num_paths;
+    o.fix = r.fix;
     o.seed = r.seed;
     PositionNet net(o);
     trainRounds(
@@ -289,7 +290,7 @@ void runTrain(const TrainRequest& r, std::ostream& progress) {
           return ChatTracker(OrientationNet::load(r.vo_model), std::move(n), geometryOf(inputs));
         },
         [&](ChatTracker& chat, const std::vector<std::vector<ReplayStep>>& replays) {
-          return tracker::nets::positionSamples(labelledTrajectories(train, &replays),
+          return tracker::nets::positionSamples(labelledTrajectories(train, &replays, r.fix),
                                                 chat.inputs().options(),
                                                 tracker::nets::HistorySource::kOwn);
         },
@@ -303,6 +304,7 @@ void runTrain(const TrainRequest& r, std::ostream& progress) {
 int trainMain(int argc, char** argv) {
   TrainRequest r;
   double augment_delay_ns = 0.0, augment_angle_deg = 0.0;
+  std::string fix = "wls";
   po::options_description desc("cosim train vo|vp");
   desc.add_options()("help,h", "show this help")("data", po::value<std::string>(&r.data_file),
                                                  "dataset of `cosim dataset` (HDF5)")(
@@ -311,6 +313,9 @@ int trainMain(int argc, char** argv) {
       "model file to write (and MODEL.loss.csv, MODEL.loss.png)")(
       "vo", po::value<std::string>(&r.vo_model),
       "vp only: the trained VO-ChAT (its headings compensate the fixes VP-ChAT corrects)")(
+      "fix", po::value<std::string>(&fix)->default_value("wls"),
+      "vp only: the single-shot estimate VP-ChAT corrects: wls (the paper's) or fused (the "
+      "fused 4-array pose); saved with the model")(
       "epochs", po::value<int>(&r.epochs)->default_value(0),
       "max epochs (0: the paper's 500 for vo, 1000 for vp)")(
       "seed", po::value<std::uint64_t>(&r.seed)->default_value(1),
@@ -363,7 +368,13 @@ int trainMain(int argc, char** argv) {
   r.augmentation.delay_sd_s = augment_delay_ns * 1e-9;
   r.augmentation.angle_sd_rad = augment_angle_deg * kDeg;
   r.plot = vm.count("no-plot") == 0;
+  try {
+    r.fix = tracker::nets::vpChatFixFromString(fix);
+  } catch (const std::invalid_argument& e) {
+    throw po::error(std::string("--fix: ") + e.what());
+  }
   if (r.kind.empty()) throw po::error("the network to train is missing: cosim train vo|vp");
+  if (r.kind != "vp" && !vm["fix"].defaulted()) throw po::error("--fix is for cosim train vp only");
   runTrain(r, std::cout);
   return 0;
 }

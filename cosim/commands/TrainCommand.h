@@ -25,10 +25,13 @@
 namespace canyon::cosim {
 
 struct TrainRequest {
-  std::string kind;        ///< "vo" (VO-ChAT) or "vp" (VP-ChAT)
-  std::string data_file;   ///< HDF5 dataset of `cosim dataset` (split = train / test)
-  std::string out_model;   ///< model file to write; also MODEL.loss.csv and MODEL.loss.png
-  std::string vo_model;    ///< vp only (required): the trained VO-ChAT
+  std::string kind;       ///< "vo" (VO-ChAT) or "vp" (VP-ChAT)
+  std::string data_file;  ///< HDF5 dataset of `cosim dataset` (split = train / test)
+  std::string out_model;  ///< model file to write; also MODEL.loss.csv and MODEL.loss.png
+  std::string vo_model;   ///< vp only (required): the trained VO-ChAT
+  /// vp only: the single-shot estimate VP-ChAT learns to correct, saved with the model (the
+  /// paper's WLS fix, or the fused 4-array pose of tracker/FusedPose.h).
+  tracker::nets::VpChatFix fix = tracker::nets::VpChatFix::kWls;
   int epochs = 0;          ///< max epochs, >= 0; 0: the paper's 500 (vo) / 1000 (vp)
   std::uint64_t seed = 1;  ///< net initialisation, split, shuffling and noise
   int threads = 1;         ///< torch threads, >= 1 (1: bitwise reproducible)

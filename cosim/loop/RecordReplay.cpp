@@ -96,7 +96,9 @@ std::vector<ReplayStep> replayTrajectory(const TrajectoryRecord& record,
 }
 
 tracker::nets::LabelledTrajectory labelledTrajectory(const TrajectoryRecord& record,
-                                                     const std::vector<ReplayStep>* replay) {
+                                                     const std::vector<ReplayStep>* replay,
+                                                     tracker::nets::VpChatFix fix) {
+  const bool fused = fix == tracker::nets::VpChatFix::kFused;
   if (replay && replay->size() != record.steps.size())
     throw std::invalid_argument("labelledTrajectory: the replay is not of this record");
   tracker::nets::LabelledTrajectory t;
@@ -111,9 +113,9 @@ tracker::nets::LabelledTrajectory labelledTrajectory(const TrajectoryRecord& rec
     if (replay) {
       const ReplayStep& r = (*replay)[i];
       l.channels.heading_rad = r.vochat_heading_rad;
-      if (r.wls_ok) {
-        l.channels.fix_m = r.wls_m;
-        l.channels.clock_error_s = r.clock_error_s;
+      if (fused ? r.fused_valid : r.wls_ok) {
+        l.channels.fix_m = fused ? r.fused_m : r.wls_m;
+        l.channels.clock_error_s = fused ? r.fused_clock_error_s : r.clock_error_s;
       }
       l.channels.position_m = r.position_entry;
     }
@@ -124,11 +126,11 @@ tracker::nets::LabelledTrajectory labelledTrajectory(const TrajectoryRecord& rec
 
 std::vector<tracker::nets::LabelledTrajectory> labelledTrajectories(
     const std::vector<TrajectoryRecord>& records,
-    const std::vector<std::vector<ReplayStep>>* replays) {
+    const std::vector<std::vector<ReplayStep>>* replays, tracker::nets::VpChatFix fix) {
   std::vector<tracker::nets::LabelledTrajectory> out;
   out.reserve(records.size());
   for (std::size_t k = 0; k < records.size(); ++k)
-    out.push_back(labelledTrajectory(records[k], replays ? &(*replays)[k] : nullptr));
+    out.push_back(labelledTrajectory(records[k], replays ? &(*replays)[k] : nullptr, fix));
   return out;
 }
 

@@ -56,14 +56,16 @@ std::vector<ReplayStep> replayTrajectory(const TrajectoryRecord& record,
 
 /// A record as the training samples' input (tracker/nets/TrainingSamples.h): channels and truth
 /// per step, group = record.index; with `replay` (replayTrajectory() of the same record) the
-/// history fields the loop recorded: VO-ChAT's heading, the WLS fix and clock error when there
-/// was a fix, and the position entry.
+/// history fields the loop recorded: VO-ChAT's heading, the fix and clock error of `fix` (the
+/// WLS's or the fused pose's) when there was one, and the position entry.
 tracker::nets::LabelledTrajectory labelledTrajectory(
-    const TrajectoryRecord& record, const std::vector<ReplayStep>* replay = nullptr);
+    const TrajectoryRecord& record, const std::vector<ReplayStep>* replay = nullptr,
+    tracker::nets::VpChatFix fix = tracker::nets::VpChatFix::kWls);
 /// labelledTrajectory() of each record; `replays` (optional) in the same order.
 std::vector<tracker::nets::LabelledTrajectory> labelledTrajectories(
     const std::vector<TrajectoryRecord>& records,
-    const std::vector<std::vector<ReplayStep>>* replays = nullptr);
+    const std::vector<std::vector<ReplayStep>>* replays = nullptr,
+    tracker::nets::VpChatFix fix = tracker::nets::VpChatFix::kWls);
 
 /// The run's tracking.csv, computed again from `record` (a run's records.h5) with the run's own
 /// configuration and model files: the pipeline, the nets, the orientation mode, the UKF. Equal

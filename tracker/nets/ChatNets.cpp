@@ -164,6 +164,16 @@ void windowTensors(const ChanStaOptions& c, const ChannelWindow& w, torch::Tenso
 
 // --- Options ---------------------------------------------------------------------------------
 
+const char* toString(VpChatFix fix) {
+  return fix == VpChatFix::kFused ? "fused" : "wls";
+}
+
+VpChatFix vpChatFixFromString(const std::string& name) {
+  if (name == "wls") return VpChatFix::kWls;
+  if (name == "fused") return VpChatFix::kFused;
+  throw std::invalid_argument("VP-ChAT fix '" + name + "': allowed values are wls, fused");
+}
+
 bool ChanStaOptions::IsValid(std::string* why) const {
   if (history_length < 2 || history_length > 64)
     return fail(why, "ChanStaOptions::history_length", history_length, "[2, 64]");
@@ -190,6 +200,8 @@ bool PositionNetOptions::IsValid(std::string* why) const {
     return fail(why, "PositionNetOptions::decoder_heads", decoder_heads, "[1, 16]");
   if (cross_heads < 1 || cross_heads > 16)
     return fail(why, "PositionNetOptions::cross_heads", cross_heads, "[1, 16]");
+  if (fix != VpChatFix::kWls && fix != VpChatFix::kFused)
+    return fail(why, "PositionNetOptions::fix", static_cast<int>(fix), "wls (0) or fused (1)");
   return true;
 }
 
@@ -336,13 +348,15 @@ void PositionNet::save(const std::string& path) const {
   header.push_back(impl_->options.decoder_heads);
   header.push_back(impl_->options.cross_heads);
   header.push_back(static_cast<std::int64_t>(impl_->options.seed));
+  header.push_back(static_cast<std::int64_t>(impl_->options.fix));
   saveArchive("PositionNet", path, header, *impl_->module);
 }
 
 PositionNet PositionNet::load(const std::string& path) {
   torch::serialize::InputArchive model;
   const std::vector<std::int64_t> h = loadArchive("PositionNet", path, kMagicVp, model);
-  if (h.size() != 11) {
+  // 11 entries: models written before the fix entry, which all correct the WLS fix.
+  if (h.size() != 11 && h.size() != 12) {
     throw std::runtime_error("PositionNet::load: '" + path + "' has a malformed header");
   }
   PositionNetOptions o;
@@ -350,6 +364,13 @@ PositionNet PositionNet::load(const std::string& path) {
   o.decoder_heads = static_cast<int>(h[8]);
   o.cross_heads = static_cast<int>(h[9]);
   o.seed = static_cast<std::uint64_t>(h[10]);
+  if (h.size() == 12) {
+    if (h[11] != static_cast<std::int64_t>(VpChatFix::kWls) &&
+        h[11] != static_cast<std::int64_t>(VpChatFix::kFused))
+      throw std::runtime_error("PositionNet::load: '" + path + "' names an unknown fix source " +
+                               std::to_string(h[11]) + " (0 wls, 1 fused)");
+    o.fix = static_cast<VpChatFix>(h[11]);
+  }
   std::string why;
   if (!o.IsValid(&why)) {
     throw std::runtime_error("PositionNet::load: '" + path + "' holds bad options: " + why);

@@ -34,12 +34,23 @@ struct OrientationNetOptions {
   bool IsValid(std::string* why) const;
 };
 
+/// The single-shot geometric estimate VP-ChAT corrects (its position sequence's last entry and
+/// the clock its delays are compensated with). Part of a model's input contract, saved with it.
+enum class VpChatFix {
+  kWls,    ///< the WLS fix of eq. (loc_WLS), as in the paper
+  kFused,  ///< the fused 4-array pose (tracker/FusedPose.h; not in the paper)
+};
+const char* toString(VpChatFix fix);
+/// "wls" or "fused"; throws std::invalid_argument naming the value otherwise.
+VpChatFix vpChatFixFromString(const std::string& name);
+
 /// VP-ChAT options (Sec. IV-C).
 struct PositionNetOptions {
   ChanStaOptions chansta;
-  int decoder_heads = 1;   ///< N_h of the decoder's self MHA over the positions, [1, 16]
-  int cross_heads = 1;     ///< N_h of the decoder-encoder cross MHA, [1, 16]
-  std::uint64_t seed = 1;  ///< weight initialisation seed (torch::manual_seed), any value
+  VpChatFix fix = VpChatFix::kWls;  ///< the estimate it was trained to correct
+  int decoder_heads = 1;            ///< N_h of the decoder's self MHA over the positions, [1, 16]
+  int cross_heads = 1;              ///< N_h of the decoder-encoder cross MHA, [1, 16]
+  std::uint64_t seed = 1;           ///< weight initialisation seed (torch::manual_seed), any value
   bool IsValid(std::string* why) const;
 };
 

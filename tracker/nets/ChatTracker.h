@@ -48,6 +48,8 @@ class ChatTracker {
 
   bool hasOrientationNet() const { return vochat_.has_value(); }
   bool hasPositionNet() const { return vpchat_.has_value(); }
+  /// The single-shot estimate VP-ChAT corrects (its model's contract); kWls without VP-ChAT.
+  VpChatFix positionFix() const { return vpchat_ ? vpchat_->options().fix : VpChatFix::kWls; }
   int historyLength() const { return inputs_.historyLength(); }  ///< Gamma
   int numPaths() const { return inputs_.numPaths(); }            ///< N_est the nets take
 
@@ -71,9 +73,9 @@ class ChatTracker {
   std::optional<double> lastHeading() const;
 
   /// VP-ChAT's corrected position at this step, m, or nullopt (no model, fewer than Gamma
-  /// steps, no fix, no selected array, a missing history entry). `fix_m`: the single-shot WLS
-  /// fix computed with the heading of predictHeading(); `clock_error_s`: its receiver clock
-  /// error estimate (WlsFix::clock_error_s), ignored without a fix.
+  /// steps, no fix, no selected array, a missing history entry). `fix_m`: the single-shot
+  /// estimate of positionFix() (the WLS fix computed with the heading of predictHeading(), or
+  /// the fused pose); `clock_error_s`: its receiver clock error estimate, ignored without a fix.
   std::optional<Eigen::Vector2d> correctPosition(const std::optional<Eigen::Vector2d>& fix_m,
                                                  double clock_error_s);
 

@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <stdexcept>
 #include <vector>
 
 #include "tracker/OptionCheck.h"
@@ -37,6 +38,10 @@ ReceiverPipeline::ReceiverPipeline(const LocalizationGeometry& geometry,
       chat_(chat),
       wls_(geometry),
       fused_(geometry, options_.fused_options) {
+  if (chat_ && chat_->positionFix() == nets::VpChatFix::kFused && !options_.fused)
+    throw std::invalid_argument(
+        "ReceiverPipelineOptions::fused is false, but the VP-ChAT model corrects the fused pose "
+        "(train it with --fix wls, or turn tracker.fused on)");
   reset();
 }
 
@@ -152,6 +157,7 @@ void ReceiverPipeline::fusedStep(const ReceiverInput& input,
   if (e.valid) {
     out_.fused_m = e.position_m;
     out_.fused_heading_rad = e.heading_rad;
+    out_.fused_clock_error_s = clockErrorFromCTOff(e.c_t_off_m);
     out_.fused_position_sd_m = e.position_sd_m();
     out_.fused_heading_sd_rad = std::sqrt(e.covariance(2, 2));
     last_fused_ = std::move(e);
@@ -185,9 +191,12 @@ const ReceiverOutput& ReceiverPipeline::step(const ReceiverInput& input) {
 
   if (chat_) {
     t0 = std::chrono::steady_clock::now();
+    // The estimate the VP-ChAT model was trained to correct (the paper's: the WLS fix).
+    const bool fused = chat_->positionFix() == nets::VpChatFix::kFused;
+    const bool ok = fused ? out_.fused_valid : out_.wls_ok;
     const std::optional<Eigen::Vector2d> corrected = chat_->correctPosition(
-        out_.wls_ok ? std::optional<Eigen::Vector2d>(out_.wls_m) : std::nullopt,
-        out_.clock_error_s);
+        ok ? std::optional<Eigen::Vector2d>(fused ? out_.fused_m : out_.wls_m) : std::nullopt,
+        fused ? out_.fused_clock_error_s : out_.clock_error_s);
     out_.vpchat_valid = corrected.has_value();
     if (corrected) out_.vpchat_m = *corrected;
     out_.nets_ms += msSince(t0);

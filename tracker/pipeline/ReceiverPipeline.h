@@ -87,6 +87,7 @@ struct ReceiverOutput {
   bool fused_valid = false;  ///< the fused pose estimate (FusedPose.h)
   Eigen::Vector2d fused_m = Eigen::Vector2d::Zero();
   double fused_heading_rad = 0.0;
+  double fused_clock_error_s = 0.0;  ///< -t_off of the fused estimate, s (as clock_error_s)
   double fused_position_sd_m = std::numeric_limits<double>::quiet_NaN();  ///< sqrt(trace)
   double fused_heading_sd_rad = std::numeric_limits<double>::quiet_NaN();
   std::string fused_reason;      ///< FusedSummary::reason

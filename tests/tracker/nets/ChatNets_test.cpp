@@ -140,10 +140,31 @@ TEST(ChatNets, SaveLoadGivesIdenticalOutputs) {
   EXPECT_EQ(vp.predict(w, pos), vp2.predict(w, pos));
   EXPECT_EQ(vo2.options().seed, 11u);
   EXPECT_EQ(vp2.options().cross_heads, 2);
+  EXPECT_EQ(vp2.options().fix, VpChatFix::kWls);
   EXPECT_TRUE(vo2.normalization().z_mean.isApprox(vo.normalization().z_mean));
   EXPECT_FALSE(std::filesystem::exists(fo + ".tmp"));
   std::filesystem::remove(fo);
   std::filesystem::remove(fp);
+}
+
+TEST(ChatNets, TheFixSourceIsSavedWithTheModel) {
+  PositionNetOptions po;
+  po.fix = VpChatFix::kFused;
+  const PositionNet vp(po);
+  const std::string f = tempPath("vp_fused.pt");
+  vp.save(f);
+  EXPECT_EQ(PositionNet::load(f).options().fix, VpChatFix::kFused);
+  std::filesystem::remove(f);
+  EXPECT_EQ(vpChatFixFromString("wls"), VpChatFix::kWls);
+  EXPECT_EQ(vpChatFixFromString("fused"), VpChatFix::kFused);
+  EXPECT_STREQ(toString(VpChatFix::kFused), "fused");
+  const std::string e = errorOf([] { vpChatFixFromString("ekf"); });
+  EXPECT_NE(e.find("'ekf'"), std::string::npos) << e;
+  EXPECT_NE(e.find("wls, fused"), std::string::npos) << e;
+  po.fix = static_cast<VpChatFix>(7);
+  std::string why;
+  EXPECT_FALSE(po.IsValid(&why));
+  EXPECT_NE(why.find("PositionNetOptions::fix"), std::string::npos) << why;
 }
 
 TEST(ChatNets, BadFilesGiveErrorsNamingTheFile) {

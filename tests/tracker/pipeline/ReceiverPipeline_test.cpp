@@ -159,6 +159,48 @@ TEST(ReceiverPipeline, FusedOffGivesNoFusedEstimate) {
   EXPECT_FALSE(r.fused_valid);
 }
 
+// VP-ChAT's position sequence ends with the estimate its model was trained to correct: the WLS
+// fix (the paper's) or the fused pose, with that estimate's clock error.
+nets::ChatTracker chatWithFix(nets::VpChatFix fix) {
+  nets::PositionNetOptions o;
+  o.fix = fix;
+  return nets::ChatTracker(nets::OrientationNet{}, nets::PositionNet(o), LocalizationGeometry{});
+}
+
+TEST(ReceiverPipeline, VpChatGetsTheEstimateItsModelCorrects) {
+  // Heading 0.05 rad, no compensation: the WLS fix is off by the heading, the fused one is not.
+  const double heading = 0.05;
+  for (const nets::VpChatFix fix : {nets::VpChatFix::kWls, nets::VpChatFix::kFused}) {
+    nets::ChatTracker chat = chatWithFix(fix);
+    ReceiverPipeline pipeline(LocalizationGeometry{}, ReceiverPipelineOptions{}, &chat);
+    const ReceiverOutput& r = pipeline.step(inputAt(0, heading, OrientationInput::none()));
+    ASSERT_TRUE(r.wls_ok && r.fused_valid) << r.wls_reason << " / " << r.fused_reason;
+    ASSERT_GT((r.wls_m - r.fused_m).norm(), 0.1);
+    const nets::ChatStep& latest = chat.inputs().latest();
+    ASSERT_TRUE(latest.fix_m.has_value()) << toString(fix);
+    const bool fused = fix == nets::VpChatFix::kFused;
+    EXPECT_EQ(*latest.fix_m, fused ? r.fused_m : r.wls_m) << toString(fix);
+    EXPECT_EQ(latest.clock_error_s, fused ? r.fused_clock_error_s : r.clock_error_s);
+    // The fused clock is the radio's 12 ns (exact paths).
+    EXPECT_NEAR(r.fused_clock_error_s, 12e-9, 1e-15);
+  }
+}
+
+TEST(ReceiverPipeline, AFusedVpChatModelNeedsTheFusedStage) {
+  nets::ChatTracker chat = chatWithFix(nets::VpChatFix::kFused);
+  ReceiverPipelineOptions o;
+  o.fused = false;
+  try {
+    ReceiverPipeline p(LocalizationGeometry{}, o, &chat);
+    FAIL() << "no throw";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("ReceiverPipelineOptions::fused"), std::string::npos)
+        << e.what();
+  }
+  nets::ChatTracker wls = chatWithFix(nets::VpChatFix::kWls);
+  EXPECT_NO_THROW(ReceiverPipeline(LocalizationGeometry{}, o, &wls));
+}
+
 TEST(ReceiverPipeline, BadOptionsThrowNamingTheField) {
   const auto message = [](const ReceiverPipelineOptions& o) {
     try {
