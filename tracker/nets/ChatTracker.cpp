@@ -123,6 +123,17 @@ std::optional<Eigen::Vector2d> ChatTracker::correctPosition(
     const std::optional<Eigen::MatrixXd> r = inputs_.positionSequence();
     if (w && r) corrected = Eigen::Vector2d(*fix_m + vpchat_->predictCorrection(*w, *r));
   }
+  // Divergence monitor (kDivergedCorrection_m): the step's entry becomes the fix and the
+  // earlier entries are dropped, so the sequence refills from the fixes.
+  if (corrected) {
+    if ((*corrected - *fix_m).norm() <= kDivergedCorrection_m) {
+      diverged_streak_ = 0;
+    } else if (++diverged_streak_ >= kGateLockoutSteps) {
+      inputs_.clearPositionEntries();
+      diverged_streak_ = 0;
+      corrected.reset();
+    }
+  }
   if (corrected) {
     now.position_m = *corrected;
   } else if (use_fix) {

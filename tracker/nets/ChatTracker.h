@@ -28,7 +28,9 @@
 //    the two previous entries (the previous entry when only one exists, nothing when none), and
 //    VP-ChAT does not run at a step without a fix (the caller keeps its EKF / UKF estimate).
 //    A fix outside the fix gate (ChatInputsOptions::vp_fix_gate_m from that extrapolation) is
-//    treated as missing, up to kGateLockoutSteps times in a row.
+//    treated as missing, up to kGateLockoutSteps times in a row. VP-ChAT correcting the fix by
+//    more than kDivergedCorrection_m on kGateLockoutSteps steps in a row has left the
+//    measurements: the position history is then rebuilt from the fixes.
 namespace canyon::tracker::nets {
 
 class ChatTracker {
@@ -36,6 +38,13 @@ class ChatTracker {
   /// Consecutive fixes outside the fix gate after which the position history is dropped and
   /// rebuilt from the fixes (a lost track must not reject good fixes forever).
   static constexpr int kGateLockoutSteps = 20;
+  /// A correction larger than this, m, on kGateLockoutSteps steps in a row is a diverged
+  /// history, not a correction: VP-ChAT's own past outputs (its history input) can lock onto an
+  /// offset from the truth that the fixes, inside the fix gate, no longer pull back (seen on 4
+  /// of 40 held-out trajectories: 1.9 m for the whole run, the fused fixes 0.1 m off). 1 m is
+  /// above the fused pose's p95 error in our world (0.73 m on the train trajectories) and twice
+  /// the paper's VP-ChAT p95 (0.43 m).
+  static constexpr double kDivergedCorrection_m = 1.0;
 
   /// Either net may be absent (the tracker then only keeps the history). When both are given
   /// they must agree on Gamma and N_est (std::invalid_argument otherwise).
@@ -83,6 +92,7 @@ class ChatTracker {
   void reset() {
     inputs_.clear();
     gated_streak_ = 0;
+    diverged_streak_ = 0;
   }
   /// The history the nets read (tests, diagnostics).
   const ChatInputs& inputs() const { return inputs_; }
@@ -94,6 +104,7 @@ class ChatTracker {
   std::optional<PositionNet> vpchat_;
   ChatInputs inputs_;
   int gated_streak_ = 0;        // consecutive fixes outside the fix gate
+  int diverged_streak_ = 0;     // consecutive corrections above kDivergedCorrection_m
   bool heading_done_ = false;   // predictHeading() was called for the current step
   bool position_done_ = false;  // correctPosition() was called for the current step
 };

@@ -235,6 +235,57 @@ TEST(ChatTracker, OutlierFixesAreGatedThenTheTrackReanchors) {
   EXPECT_GE(outputs, 1);
 }
 
+// A VP-ChAT whose correction is `offset` whatever its input (the output's spread ~0).
+PositionNet constantCorrectionVp(const Eigen::Vector2d& offset) {
+  PositionNet net = smallVp();
+  Normalization n = net.normalization();
+  n.output_mean = offset;
+  n.output_std = Eigen::Vector2d(1e-6, 1e-6);
+  net.setNormalization(n);
+  return net;
+}
+
+// Corrections above kDivergedCorrection_m for kGateLockoutSteps steps in a row: the history is
+// rebuilt from the fixes (no output at that step, the fix is the entry), and VP-ChAT runs
+// again Gamma - 1 steps later. Corrections below it never trigger.
+TEST(ChatTracker, ADivergedHistoryIsRebuiltFromTheFixes) {
+  const Eigen::Vector2d big(1.2 * ChatTracker::kDivergedCorrection_m, 0.0);
+  ChatTracker chat(std::nullopt, constantCorrectionVp(big), LocalizationGeometry{});
+  int t = 0, outputs = 0;
+  for (; outputs < ChatTracker::kGateLockoutSteps - 1; ++t) {
+    chat.beginStep(estimates(t), 0);
+    chat.predictHeading(0.0);
+    const std::optional<Eigen::Vector2d> r = chat.correctPosition(fixAt(t), 4e-9);
+    ASSERT_EQ(r.has_value(), t >= kG - 1) << t;
+    if (r) {
+      ++outputs;
+      EXPECT_LT((*r - fixAt(t) - big).norm(), 1e-3);
+    }
+  }
+  chat.beginStep(estimates(t), 0);
+  chat.predictHeading(0.0);
+  EXPECT_FALSE(chat.correctPosition(fixAt(t), 4e-9));
+  EXPECT_EQ(*chat.inputs().latest().position_m, fixAt(t));
+  EXPECT_FALSE(chat.inputs().at(chat.inputs().size() - 2).position_m);
+  ++t;
+  for (int k = 1; k < kG - 1; ++k, ++t) {
+    chat.beginStep(estimates(t), 0);
+    chat.predictHeading(0.0);
+    EXPECT_FALSE(chat.correctPosition(fixAt(t), 4e-9)) << k;
+  }
+  chat.beginStep(estimates(t), 0);
+  chat.predictHeading(0.0);
+  EXPECT_TRUE(chat.correctPosition(fixAt(t), 4e-9));
+
+  const Eigen::Vector2d small_offset(0.9 * ChatTracker::kDivergedCorrection_m, 0.0);
+  ChatTracker fine(std::nullopt, constantCorrectionVp(small_offset), LocalizationGeometry{});
+  for (t = 0; t < kG + 3 * ChatTracker::kGateLockoutSteps; ++t) {
+    fine.beginStep(estimates(t), 0);
+    fine.predictHeading(0.0);
+    ASSERT_EQ(fine.correctPosition(fixAt(t), 4e-9).has_value(), t >= kG - 1) << t;
+  }
+}
+
 TEST(ChatTracker, NoSelectedArrayRecordsThePrior) {
   ChatTracker chat(smallVo(), std::nullopt, LocalizationGeometry{});
   for (int t = 0; t < kG + 1; ++t) {
