@@ -82,8 +82,9 @@ def main(argv):
 
     # VP-ChAT's input: the WLS fix (the paper's) or the fused pose (cosim train vp --fix).
     fix = summary.get("vpchat_fix")
-    position = [(k, c, f"{lab}, corrects the {fix}" if fix and k.startswith("vpchat") else lab, p)
-                for k, c, lab, p in POSITION]
+    fix_name = {"wls": "the WLS fix", "fused": "the fused pose"}.get(fix, fix)
+    position = [(k, c, f"{lab}, corrects {fix_name}" if fix and k.startswith("vpchat") else lab,
+                 p) for k, c, lab, p in POSITION]
 
     fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(11, 4.2))
     orient = column(rows, "orientation_error_deg")

@@ -45,7 +45,7 @@ AXIS_LABELS = {
     "traffic.truck_share": "truck share",
     "run.seed": "seed",
 }
-ESTIMATOR_ORDER = ["wls", "ekf", "ukf", "vpchat"]
+ESTIMATOR_ORDER = ["wls", "ekf", "ukf", "fused", "vpchat"]
 ORIENTATION_ORDER = ["vochat"]
 ARRAYS = ["front", "back", "right", "left"]
 

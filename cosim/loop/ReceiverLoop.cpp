@@ -35,14 +35,21 @@ std::optional<tracker::nets::ChatTracker> loadChatTracker(const CosimConfig& con
   if (config.tracker.vochat_model.empty() && config.tracker.vpchat_model.empty())
     return std::nullopt;
   tracker::nets::setNetThreads(1);  // the per-step budget is one core's
+  std::optional<tracker::nets::ChatTracker> chat;
   try {
-    return tracker::nets::ChatTracker::fromFiles(
+    chat = tracker::nets::ChatTracker::fromFiles(
         config.tracker.vochat_model, config.tracker.vpchat_model,
         tracker::LocalizationGeometry{bs, config.ego_arrays});
   } catch (const std::runtime_error& e) {
     // A missing, damaged or mismatched model file is bad input.
     throw ConfigError(std::string("tracker.vochat_model / tracker.vpchat_model: ") + e.what());
   }
+  if (chat->positionFix() == tracker::nets::VpChatFix::kFused && !config.tracker.fused)
+    throw ConfigError("tracker.fused = false, but tracker.vpchat_model '" +
+                      config.tracker.vpchat_model +
+                      "' corrects the fused pose (cosim train vp --fix fused): set "
+                      "tracker.fused = true, or load a VP-ChAT trained with --fix wls");
+  return chat;
 }
 
 ReceiverLoop::ReceiverLoop(const CosimConfig& config, const radio::BsArray& bs)

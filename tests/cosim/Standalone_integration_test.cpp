@@ -141,7 +141,9 @@ TEST_F(Standalone, BadInputExits2NamingKeyValueAndRangeBeforeAnythingIsWritten) 
   for (const Case& c : std::vector<Case>{
            {"ego.start_x_m=-100", "ego.start_x_m = -100: allowed [-10.500, 228.500] m"},
            {"ego.start_x_m=inf", "ego.start_x_m = inf: allowed"},
-           {"ego.lane=7", "ego.lane = 7: allowed 0..3"}}) {
+           {"ego.lane=7", "ego.lane = 7: allowed 0..3"},
+           // The default VP-ChAT corrects the fused pose: it needs the fused stage.
+           {"tracker.fused=false", "tracker.fused = false, but tracker.vpchat_model"}}) {
     const Ran r =
         run("run --config " + kIni + " --set " + c.set + " --out " + (dir_ / "out").string());
     EXPECT_EQ(r.status, 2) << c.set << ": " << r.err;

@@ -41,7 +41,7 @@ ReceiverPipeline::ReceiverPipeline(const LocalizationGeometry& geometry,
   if (chat_ && chat_->positionFix() == nets::VpChatFix::kFused && !options_.fused)
     throw std::invalid_argument(
         "ReceiverPipelineOptions::fused is false, but the VP-ChAT model corrects the fused pose "
-        "(train it with --fix wls, or turn tracker.fused on)");
+        "(PositionNetOptions::fix = fused)");
   reset();
 }
 
