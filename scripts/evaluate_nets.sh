@@ -5,7 +5,8 @@
 #   scripts/evaluate_nets.sh [DATA.h5] [VO_MODEL] [VP_MODEL] [OUT_DIR]
 #
 # Defaults: build/datasets/covered.h5, results/models/vochat.pt, results/models/vpchat.pt,
-# results/nets-eval. COSIM selects the executable (default build/release/cosim/cosim).
+# results/nets-eval. COSIM selects the executable (default build/release/cosim/cosim);
+# OVERWRITE=1 replaces an earlier OUT_DIR/eval (refused otherwise).
 set -eu
 cd "$(dirname "$0")/.."
 COSIM=${COSIM:-build/release/cosim/cosim}
@@ -14,5 +15,6 @@ VO=${2:-results/models/vochat.pt}
 VP=${3:-results/models/vpchat.pt}
 OUT=${4:-results/nets-eval}
 mkdir -p "$OUT"
-"$COSIM" evaluate-nets --data "$DATA" --vo "$VO" --vp "$VP" --out "$OUT/eval" --threads 1
+"$COSIM" evaluate-nets --data "$DATA" --vo "$VO" --vp "$VP" --out "$OUT/eval" --threads 1 \
+  ${OVERWRITE:+--overwrite}
 /usr/bin/python3 scripts/plot_nets_eval.py "$OUT/eval" "$OUT/nets_eval.png" "$OUT/table.md"

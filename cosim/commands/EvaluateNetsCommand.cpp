@@ -56,7 +56,7 @@ void runEvaluateNets(const EvaluateRequest& r, std::ostream& progress) {
                              ", the dataset has " + std::to_string(inputs.num_paths));
   const double prior = r.prior_heading_deg * kDeg;
 
-  RunDirectory out(r.out_dir);
+  RunDirectory out(r.out_dir, r.overwrite);
   std::ofstream csv(out.file("steps.csv"));
   csv << "trajectory,step,time_s,true_x_m,true_y_m,true_heading_deg,selected_array,"
          "vochat_valid,vochat_heading_deg,orientation_error_deg,prior_orientation_error_deg,"
@@ -213,12 +213,13 @@ int evaluateNetsMain(int argc, char** argv) {
       "trajectories: test, train or all")(
       "prior-heading-deg", po::value<double>(&r.prior_heading_deg)->default_value(0.0),
       "heading before VO-ChAT's first output (the road direction)")(
-      "threads", po::value<int>(&r.threads)->default_value(1), "torch threads");
+      "threads", po::value<int>(&r.threads)->default_value(1), "torch threads")(
+      "overwrite", po::bool_switch(&r.overwrite), "replace an earlier result in DIR");
   po::variables_map vm;
   po::store(po::command_line_parser(argc, argv).options(desc).run(), vm);
   if (vm.count("help")) {
     std::cout << "usage: cosim evaluate-nets --data FILE.h5 --vo VO_MODEL [--vp VP_MODEL] --out "
-                 "DIR\n\n"
+                 "DIR [--overwrite]\n\n"
               << desc
               << "\nReplays the trajectories' stored F-MOMP estimates through VO-ChAT -> WLS -> "
                  "VP-ChAT as the loop runs them;\nscripts/plot_nets_eval.py DIR plots the CDFs.\n";

@@ -16,6 +16,7 @@ struct EvaluateRequest {
   double prior_heading_deg = 0.0;  ///< as TrainRequest
   std::string split = "test";      ///< trajectories evaluated ("test", "train" or "all")
   int threads = 1;                 ///< torch threads for inference, >= 1
+  bool overwrite = false;          ///< an earlier result in out_dir may be replaced
 };
 
 /// Replays the test trajectories: per step VO-ChAT (own history) -> WLS -> VP-ChAT (own

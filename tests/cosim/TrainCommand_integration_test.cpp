@@ -293,6 +293,13 @@ TEST(TrainCommand, TrainVoThenVpThenEvaluate) {
   while (std::getline(csv, line)) ++rows;
   EXPECT_EQ(rows, 40);  // the one test trajectory
   EXPECT_NE(out.find("VP-ChAT [m]"), std::string::npos) << out;
+  // The earlier result is kept unless --overwrite asks for its replacement.
+  const std::string again =
+      "evaluate-nets --data " + data.string() + " --vo " + vo + " --out " + eval.string();
+  EXPECT_EQ(cosim(again, &out), 2) << out;
+  EXPECT_NE(out.find("--overwrite"), std::string::npos) << out;
+  EXPECT_EQ(cosim(again + " --overwrite", &out), 0) << out;
+  EXPECT_EQ(out.find("VP-ChAT [m]"), std::string::npos) << out;  // the rerun had no VP-ChAT
 }
 
 TEST(TrainCommand, SameSeedSameLosses) {
