@@ -114,7 +114,7 @@ def main(argv):
     ax2.set_xlabel("position error [m]")
     ax2.set_ylabel("CDF")
     ax2.grid(True, which="both", alpha=0.3)
-    ax2.legend(fontsize=7, loc="upper left")
+    ax2.legend(fontsize=7, loc="lower right")
     ax2.set_title("(b) position tracking, test trajectories", fontsize=10)
     fig.tight_layout()
     tmp = png + ".tmp.png"
