@@ -1,5 +1,6 @@
 #include "cosim/commands/NetsDataset.h"
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <stdexcept>
@@ -45,6 +46,28 @@ void checkRecords(const std::vector<TrajectoryRecord>& records, const std::strin
                                std::to_string(records.front().num_paths) + " and " +
                                std::to_string(r.num_paths));
   }
+}
+
+std::vector<TrajectoryRecord> trainSplitOf(const std::vector<std::string>& files) {
+  if (files.empty()) throw std::invalid_argument("--data FILE.h5 is required");
+  std::vector<TrajectoryRecord> out;
+  int offset = 0;
+  for (const std::string& file : files) {
+    std::vector<TrajectoryRecord> train = splitOf(readDataset(file), "train", file);
+    checkRecords(train, file);
+    if (!out.empty() && train.front().num_paths != out.front().num_paths)
+      throw std::runtime_error("dataset '" + file + "' has N_est " +
+                               std::to_string(train.front().num_paths) + ", '" + files.front() +
+                               "' has " + std::to_string(out.front().num_paths));
+    int last = offset;
+    for (TrajectoryRecord& r : train) {
+      r.index += offset;
+      last = std::max(last, r.index + 1);
+      out.push_back(std::move(r));
+    }
+    offset = last;
+  }
+  return out;
 }
 
 tracker::LocalizationGeometry geometryOf(const ChatInputsOptions& o) {

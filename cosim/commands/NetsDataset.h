@@ -20,6 +20,11 @@ std::vector<TrajectoryRecord> splitOf(std::vector<TrajectoryRecord> records,
                                       const std::string& split, const std::string& file);
 /// Every record has channel estimates, all with the same N_est; throws naming `file`.
 void checkRecords(const std::vector<TrajectoryRecord>& records, const std::string& file);
+/// The train trajectories of every file, pooled, checked as checkRecords() (N_est equal across
+/// the files too). Trajectory numbers (the validation split's groups) of the second and later
+/// files are offset past the earlier files' so that they stay distinct. Throws
+/// std::invalid_argument without a file, std::runtime_error naming the file otherwise.
+std::vector<TrajectoryRecord> trainSplitOf(const std::vector<std::string>& files);
 /// The nets' inputs for a dataset's record: its N_est, array layout and BS.
 tracker::nets::ChatInputsOptions inputsFor(const TrajectoryRecord& record);
 /// The geometry the inputs were made with.

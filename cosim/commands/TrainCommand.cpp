@@ -232,9 +232,7 @@ void runTrain(const TrainRequest& r, std::ostream& progress) {
   std::optional<OrientationNet> vo;
   if (vp) vo = OrientationNet::load(r.vo_model);
 
-  const std::vector<TrajectoryRecord> train =
-      splitOf(readDataset(r.data_file), "train", r.data_file);
-  checkRecords(train, r.data_file);
+  const std::vector<TrajectoryRecord> train = trainSplitOf(r.data_files);
   const ChatInputsOptions inputs = inputsFor(train.front());
   const int epochs = r.epochs > 0 ? r.epochs : (vp ? 1000 : 500);
   const double prior = r.prior_heading_deg * kDeg;
@@ -306,8 +304,9 @@ int trainMain(int argc, char** argv) {
   double augment_delay_ns = 0.0, augment_angle_deg = 0.0;
   std::string fix = "wls";
   po::options_description desc("cosim train vo|vp");
-  desc.add_options()("help,h", "show this help")("data", po::value<std::string>(&r.data_file),
-                                                 "dataset of `cosim dataset` (HDF5)")(
+  desc.add_options()("help,h", "show this help")(
+      "data", po::value<std::vector<std::string>>(&r.data_files),
+      "dataset of `cosim dataset` (HDF5); repeat to pool the train trajectories of several")(
       "overwrite", po::bool_switch(&r.overwrite), "replace an existing MODEL")(
       "out", po::value<std::string>(&r.out_model),
       "model file to write (and MODEL.loss.csv, MODEL.loss.png)")(
@@ -358,7 +357,8 @@ int trainMain(int argc, char** argv) {
   po::variables_map vm;
   po::store(po::command_line_parser(argc, argv).options(all).positional(pos).run(), vm);
   if (vm.count("help")) {
-    std::cout << "usage: cosim train vo|vp --data FILE.h5 --out MODEL [--vo VO_MODEL] [options]\n\n"
+    std::cout << "usage: cosim train vo|vp --data FILE.h5 [--data FILE.h5 ...] --out MODEL "
+                 "[--vo VO_MODEL] [options]\n\n"
               << desc
               << "\nTrains on the trajectories with split = train; validation by whole "
                  "trajectories inside them.\nSee docs/networks.md.\n";

@@ -25,8 +25,10 @@
 namespace canyon::cosim {
 
 struct TrainRequest {
-  std::string kind;       ///< "vo" (VO-ChAT) or "vp" (VP-ChAT)
-  std::string data_file;  ///< HDF5 dataset of `cosim dataset` (split = train / test)
+  std::string kind;  ///< "vo" (VO-ChAT) or "vp" (VP-ChAT)
+  /// HDF5 datasets of `cosim dataset` (split = train / test): their train trajectories are
+  /// pooled (e.g. the paper's lane-3 dataset and one over lanes and speeds).
+  std::vector<std::string> data_files;
   std::string out_model;  ///< model file to write; also MODEL.loss.csv and MODEL.loss.png
   std::string vo_model;   ///< vp only (required): the trained VO-ChAT
   /// vp only: the single-shot estimate VP-ChAT learns to correct, saved with the model (the

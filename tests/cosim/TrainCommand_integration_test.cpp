@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "channel/radio/Constants.h"
+#include "cosim/commands/NetsDataset.h"
 #include "cosim/loop/RecordReplay.h"
 #include "cosim/records/TrajectoryFile.h"
 #include "tracker/nets/TrainingSamples.h"
@@ -300,6 +301,27 @@ TEST(TrainCommand, TrainVoThenVpThenEvaluate) {
   EXPECT_NE(out.find("--overwrite"), std::string::npos) << out;
   EXPECT_EQ(cosim(again + " --overwrite", &out), 0) << out;
   EXPECT_EQ(out.find("VP-ChAT [m]"), std::string::npos) << out;  // the rerun had no VP-ChAT
+}
+
+// Several --data files: their train trajectories are pooled, with distinct trajectory numbers
+// (the validation split's groups).
+TEST(TrainCommand, SeveralDatasetsArePooled) {
+  const fs::path a = writeDataset(syntheticDataset(2, 1, 30), "pool_a.h5");
+  const fs::path b = writeDataset(syntheticDataset(3, 1, 30), "pool_b.h5");
+  const std::vector<TrajectoryRecord> pooled = trainSplitOf({a.string(), b.string()});
+  ASSERT_EQ(pooled.size(), 5u);
+  std::vector<int> groups;
+  for (const TrajectoryRecord& r : pooled) groups.push_back(r.index);
+  EXPECT_EQ(groups, (std::vector<int>{0, 1, 2, 3, 4}));
+  std::string out;
+  ASSERT_EQ(cosim("train vo --data " + a.string() + " --data " + b.string() + " --out " +
+                      (tempDir() / "pool" / "vo.pt").string() + " --epochs 1 --rounds 1 --no-plot",
+                  &out),
+            0)
+      << out;
+  EXPECT_NE(out.find("VO-ChAT: 5 train trajectories"), std::string::npos) << out;
+  EXPECT_THROW(trainSplitOf({}), std::invalid_argument);
+  EXPECT_THROW(trainSplitOf({a.string(), (tempDir() / "missing.h5").string()}), std::runtime_error);
 }
 
 TEST(TrainCommand, SameSeedSameLosses) {
