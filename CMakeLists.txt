@@ -120,9 +120,11 @@ install(FILES scripts/report.py scripts/plot_trace.py scripts/plot_loss.py
               scripts/plot_nets_eval.py scripts/plot_position_cdf.py
               scripts/plot_driver_calibration.py
         DESTINATION ${CANYON_INSTALL_DATADIR}/scripts)
-install(FILES results/models/vochat.pt results/models/vpchat.pt results/models/vpchat_wls.pt
-              results/models/README.md
+install(FILES results/models/vochat.pt results/models/vpchat.pt results/models/README.md
         DESTINATION ${CANYON_INSTALL_DATADIR}/results/models)
+install(FILES results/models-lane3/vochat.pt results/models-lane3/vpchat.pt
+              results/models-lane3/vpchat_wls.pt results/models-lane3/README.md
+        DESTINATION ${CANYON_INSTALL_DATADIR}/results/models-lane3)
 install(FILES results/models-wide/vochat.pt results/models-wide/vpchat.pt
               results/models-wide/README.md
         DESTINATION ${CANYON_INSTALL_DATADIR}/results/models-wide)
