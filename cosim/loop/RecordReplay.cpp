@@ -98,7 +98,6 @@ std::vector<ReplayStep> replayTrajectory(const TrajectoryRecord& record,
 tracker::nets::LabelledTrajectory labelledTrajectory(const TrajectoryRecord& record,
                                                      const std::vector<ReplayStep>* replay,
                                                      tracker::nets::VpChatFix fix) {
-  const bool fused = fix == tracker::nets::VpChatFix::kFused;
   if (replay && replay->size() != record.steps.size())
     throw std::invalid_argument("labelledTrajectory: the replay is not of this record");
   tracker::nets::LabelledTrajectory t;
@@ -113,9 +112,9 @@ tracker::nets::LabelledTrajectory labelledTrajectory(const TrajectoryRecord& rec
     if (replay) {
       const ReplayStep& r = (*replay)[i];
       l.channels.heading_rad = r.vochat_heading_rad;
-      if (fused ? r.fused_valid : r.wls_ok) {
-        l.channels.fix_m = fused ? r.fused_m : r.wls_m;
-        l.channels.clock_error_s = fused ? r.fused_clock_error_s : r.clock_error_s;
+      if (const std::optional<tracker::VpChatInput> f = tracker::vpChatInputOf(r, fix)) {
+        l.channels.fix_m = f->position_m;
+        l.channels.clock_error_s = f->clock_error_s;
       }
       l.channels.position_m = r.position_entry;
     }

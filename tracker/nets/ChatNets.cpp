@@ -364,13 +364,7 @@ PositionNet PositionNet::load(const std::string& path) {
   o.decoder_heads = static_cast<int>(h[8]);
   o.cross_heads = static_cast<int>(h[9]);
   o.seed = static_cast<std::uint64_t>(h[10]);
-  if (h.size() == 12) {
-    if (h[11] != static_cast<std::int64_t>(VpChatFix::kWls) &&
-        h[11] != static_cast<std::int64_t>(VpChatFix::kFused))
-      throw std::runtime_error("PositionNet::load: '" + path + "' names an unknown fix source " +
-                               std::to_string(h[11]) + " (0 wls, 1 fused)");
-    o.fix = static_cast<VpChatFix>(h[11]);
-  }
+  if (h.size() == 12) o.fix = static_cast<VpChatFix>(h[11]);  // IsValid() below checks it
   std::string why;
   if (!o.IsValid(&why)) {
     throw std::runtime_error("PositionNet::load: '" + path + "' holds bad options: " + why);

@@ -165,6 +165,13 @@ void ReceiverPipeline::fusedStep(const ReceiverInput& input,
   }
 }
 
+std::optional<VpChatInput> vpChatInputOf(const ReceiverOutput& out, nets::VpChatFix fix) {
+  if (fix == nets::VpChatFix::kFused)
+    return out.fused_valid ? std::optional<VpChatInput>({out.fused_m, out.fused_clock_error_s})
+                           : std::nullopt;
+  return out.wls_ok ? std::optional<VpChatInput>({out.wls_m, out.clock_error_s}) : std::nullopt;
+}
+
 const ReceiverOutput& ReceiverPipeline::step(const ReceiverInput& input) {
   out_ = ReceiverOutput{};
   out_.selected_array = input.channels.selected_array;
@@ -192,11 +199,10 @@ const ReceiverOutput& ReceiverPipeline::step(const ReceiverInput& input) {
   if (chat_) {
     t0 = std::chrono::steady_clock::now();
     // The estimate the VP-ChAT model was trained to correct (the paper's: the WLS fix).
-    const bool fused = chat_->positionFix() == nets::VpChatFix::kFused;
-    const bool ok = fused ? out_.fused_valid : out_.wls_ok;
+    const std::optional<VpChatInput> vp_input = vpChatInputOf(out_, chat_->positionFix());
     const std::optional<Eigen::Vector2d> corrected = chat_->correctPosition(
-        ok ? std::optional<Eigen::Vector2d>(fused ? out_.fused_m : out_.wls_m) : std::nullopt,
-        fused ? out_.fused_clock_error_s : out_.clock_error_s);
+        vp_input ? std::optional<Eigen::Vector2d>(vp_input->position_m) : std::nullopt,
+        vp_input ? vp_input->clock_error_s : 0.0);
     out_.vpchat_valid = corrected.has_value();
     if (corrected) out_.vpchat_m = *corrected;
     out_.nets_ms += msSince(t0);

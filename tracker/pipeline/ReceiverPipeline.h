@@ -95,6 +95,15 @@ struct ReceiverOutput {
   double nets_ms = 0.0;          ///< VO-ChAT + VP-ChAT inference
 };
 
+/// The single-shot estimate a VP-ChAT model of `fix` corrects, and that estimate's receiver
+/// clock error (ChatTracker::correctPosition's inputs).
+struct VpChatInput {
+  Eigen::Vector2d position_m = Eigen::Vector2d::Zero();
+  double clock_error_s = 0.0;
+};
+/// The step's WLS fix or fused pose as `fix` names; nullopt when that estimator gave none.
+std::optional<VpChatInput> vpChatInputOf(const ReceiverOutput& out, nets::VpChatFix fix);
+
 class ReceiverPipeline {
  public:
   /// `chat` (may be null: no nets) is the caller's and must outlive the pipeline; the pipeline
