@@ -32,12 +32,15 @@ function(canyon_module_tests module)
 endfunction()
 
 canyon_module_tests(driver_model canyon_driver_model)
-canyon_module_tests(channel canyon_channel)
+canyon_module_tests(channel/raytrace canyon_channel)
+canyon_module_tests(channel/sources canyon_channel)
 canyon_module_tests(channel/radio canyon_channel)
 canyon_module_tests(channel/synthesis canyon_channel)
 canyon_module_tests(channel/bounds canyon_bounds)
 # The tracker tests make their measurements with the synthesizer (truth side, canyon_channel).
-canyon_module_tests(tracker canyon_tracker canyon_channel)
+canyon_module_tests(tracker/fmomp canyon_fmomp canyon_channel)
+canyon_module_tests(tracker/localization canyon_localization canyon_channel)
+canyon_module_tests(tracker/filters canyon_filters canyon_channel)
 canyon_module_tests(tracker/nets canyon_nets ${TORCH_LIBRARIES})
 canyon_module_tests(tracker/pipeline canyon_pipeline)
 canyon_module_tests(cosim canyon_cosim)
@@ -49,8 +52,11 @@ add_test(NAME tracker_includes_no_ground_truth
 set_tests_properties(tracker_includes_no_ground_truth PROPERTIES LABELS unit)
 # ... and on the built libraries: the tracker's libraries do not need the truth side's.
 if(BUILD_SHARED_LIBS)
+  set(tracker_libs canyon_tracker_common canyon_fmomp canyon_localization canyon_filters
+                   canyon_nets canyon_pipeline)
+  list(TRANSFORM tracker_libs REPLACE "(.+)" "$<TARGET_FILE:\\1>")
   add_test(NAME tracker_links_no_ground_truth
-           COMMAND ${CMAKE_COMMAND} -DLIBS=$<TARGET_FILE:canyon_tracker>;$<TARGET_FILE:canyon_nets>;$<TARGET_FILE:canyon_pipeline>
+           COMMAND ${CMAKE_COMMAND} "-DLIBS=${tracker_libs}"
                    -DFORBIDDEN=$<TARGET_FILE_NAME:canyon_channel>
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/check_tracker_links.cmake)
   set_tests_properties(tracker_links_no_ground_truth PROPERTIES LABELS unit)

@@ -11,9 +11,9 @@ foreach(lib ${LIBS})
   if(out MATCHES "NEEDED[^\n]*\\[${forbidden}")
     message(FATAL_ERROR "${lib} needs ${forbidden}: the tracker links the truth side")
   endif()
-  if(NOT out MATCHES "NEEDED[^\n]*\\[libcanyon_(radio|tracker)")
-    message(FATAL_ERROR "${lib} needs neither libcanyon_radio nor libcanyon_tracker: is this "
-                        "check reading the right libraries?")
+  if(NOT out MATCHES "SONAME[^\n]*\\[libcanyon_")
+    message(FATAL_ERROR "${lib} is not one of canyon-cosim's shared libraries: is this check "
+                        "reading the right libraries?")
   endif()
 endforeach()
 message(STATUS "${LIBS}: no ${forbidden}")

@@ -7,9 +7,9 @@
 
 #include <benchmark/benchmark.h>
 
-#include "channel/ImageMethodTracer.h"
-#include "channel/SceneLoader.h"
-#include "channel/SyntheticTraffic.h"
+#include "channel/raytrace/ImageMethodTracer.h"
+#include "channel/raytrace/SceneLoader.h"
+#include "channel/sources/SyntheticTraffic.h"
 
 namespace {
 

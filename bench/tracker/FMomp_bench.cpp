@@ -19,11 +19,11 @@
 #include "channel/radio/Ura.h"
 #include "channel/synthesis/ClockOffset.h"
 #include "channel/synthesis/MeasurementSynthesizer.h"
-#include "tests/tracker/GeometricPaths.h"
-#include "tests/tracker/SmallProblem.h"
-#include "tracker/ChannelTracker.h"
-#include "tracker/FMomp.h"
-#include "tracker/OmpReference.h"
+#include "tests/tracker/fmomp/GeometricPaths.h"
+#include "tests/tracker/fmomp/SmallProblem.h"
+#include "tracker/fmomp/ChannelTracker.h"
+#include "tracker/fmomp/FMomp.h"
+#include "tracker/fmomp/OmpReference.h"
 
 namespace canyon::tracker {
 namespace {

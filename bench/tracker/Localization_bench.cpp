@@ -6,12 +6,12 @@
 #include <random>
 #include <vector>
 
-#include "tracker/Ekf.h"
-#include "tracker/FusedPose.h"
-#include "tracker/OrientationCompensation.h"
-#include "tracker/PathSelection.h"
-#include "tracker/Ukf.h"
-#include "tracker/WlsLocalizer.h"
+#include "tracker/filters/Ekf.h"
+#include "tracker/filters/Ukf.h"
+#include "tracker/localization/FusedPose.h"
+#include "tracker/localization/OrientationCompensation.h"
+#include "tracker/localization/PathSelection.h"
+#include "tracker/localization/WlsLocalizer.h"
 
 namespace canyon::tracker {
 namespace {

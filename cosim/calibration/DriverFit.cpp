@@ -8,7 +8,7 @@
 #include <limits>
 #include <stdexcept>
 
-#include "tracker/OptionCheck.h"
+#include "tracker/common/OptionCheck.h"
 
 namespace canyon::cosim {
 namespace {

@@ -4,7 +4,7 @@
 #include <numbers>
 #include <stdexcept>
 
-#include "tracker/Statistics.h"
+#include "tracker/common/Statistics.h"
 
 namespace canyon::cosim {
 namespace {

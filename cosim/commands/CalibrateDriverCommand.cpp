@@ -14,7 +14,7 @@
 #include <boost/program_options.hpp>
 #include <nlohmann/json.hpp>
 
-#include "channel/AuthorsRaytraceSource.h"
+#include "channel/sources/AuthorsRaytraceSource.h"
 #include "cosim/commands/RunCommand.h"
 #include "cosim/config/ConfigSchema.h"
 #include "cosim/config/ResourcePaths.h"
@@ -24,7 +24,7 @@
 #include "cosim/records/OutputFile.h"
 #include "cosim/records/RunDirectory.h"
 #include "cosim/records/SummaryFile.h"
-#include "tracker/Statistics.h"
+#include "tracker/common/Statistics.h"
 
 namespace canyon::cosim {
 namespace fs = std::filesystem;

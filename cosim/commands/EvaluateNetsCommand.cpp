@@ -21,8 +21,8 @@
 #include "cosim/records/OutputFile.h"
 #include "cosim/records/RunDirectory.h"
 #include "cosim/records/SummaryFile.h"
-#include "tracker/Statistics.h"
-#include "tracker/WlsLocalizer.h"
+#include "tracker/common/Statistics.h"
+#include "tracker/localization/WlsLocalizer.h"
 #include "tracker/nets/ChatTracker.h"
 
 namespace canyon::cosim {

@@ -4,7 +4,7 @@
 #include <cstdio>
 #include <vector>
 
-#include "channel/AuthorsRaytraceSource.h"
+#include "channel/sources/AuthorsRaytraceSource.h"
 #include "cosim/commands/RunCommand.h"
 #include "cosim/config/ConfigSchema.h"
 #include "cosim/jobs/Interrupt.h"

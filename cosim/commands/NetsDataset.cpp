@@ -8,7 +8,7 @@
 
 #include "cosim/loop/RecordReplay.h"
 #include "cosim/records/TrajectoryFile.h"
-#include "tracker/Statistics.h"
+#include "tracker/common/Statistics.h"
 
 namespace canyon::cosim {
 namespace fs = std::filesystem;

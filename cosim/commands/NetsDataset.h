@@ -4,7 +4,7 @@
 #include <vector>
 
 #include "cosim/records/TrajectoryRecord.h"
-#include "tracker/LocalizationTypes.h"
+#include "tracker/localization/LocalizationTypes.h"
 #include "tracker/nets/ChatInputs.h"
 
 // The dataset side of `cosim train` and `cosim evaluate-nets`: a file of `cosim dataset` read,

@@ -7,9 +7,9 @@
 #include <initializer_list>
 #include <vector>
 
-#include "channel/ImageMethodTracer.h"
-#include "channel/SceneLoader.h"
 #include "channel/radio/Constants.h"
+#include "channel/raytrace/ImageMethodTracer.h"
+#include "channel/raytrace/SceneLoader.h"
 #include "cosim/jobs/Interrupt.h"
 #include "cosim/jobs/ProgressLine.h"
 #include "cosim/loop/TrackingRun.h"
@@ -18,7 +18,7 @@
 #include "cosim/records/RunDirectory.h"
 #include "cosim/records/SummaryFile.h"
 #include "cosim/sumo/CoSimulation.h"
-#include "tracker/Statistics.h"
+#include "tracker/common/Statistics.h"
 
 namespace canyon::cosim {
 

@@ -10,10 +10,10 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "channel/ImageMethodTracer.h"
-#include "channel/PathCsv.h"
-#include "channel/SceneLoader.h"
 #include "channel/radio/Constants.h"
+#include "channel/raytrace/ImageMethodTracer.h"
+#include "channel/raytrace/SceneLoader.h"
+#include "channel/sources/PathCsv.h"
 #include "cosim/config/ResourcePaths.h"
 #include "cosim/records/CsvFields.h"
 #include "cosim/records/RunDirectory.h"

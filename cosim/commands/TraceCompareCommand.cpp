@@ -7,9 +7,9 @@
 #include <optional>
 #include <sstream>
 
-#include "channel/AuthorsRaytraceSource.h"
-#include "channel/ImageMethodTracer.h"
-#include "channel/SceneLoader.h"
+#include "channel/raytrace/ImageMethodTracer.h"
+#include "channel/raytrace/SceneLoader.h"
+#include "channel/sources/AuthorsRaytraceSource.h"
 #include "cosim/records/RunDirectory.h"
 
 namespace canyon::cosim {

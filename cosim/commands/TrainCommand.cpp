@@ -19,7 +19,7 @@
 #include "cosim/jobs/PythonScript.h"
 #include "cosim/loop/RecordReplay.h"
 #include "cosim/records/OutputFile.h"
-#include "tracker/Stopwatch.h"
+#include "tracker/common/Stopwatch.h"
 
 namespace canyon::cosim {
 namespace fs = std::filesystem;

@@ -11,7 +11,7 @@
 
 #include "cosim/loop/RecordReplay.h"
 #include "cosim/records/TrajectoryRecord.h"
-#include "tracker/LocalizationTypes.h"
+#include "tracker/localization/LocalizationTypes.h"
 #include "tracker/nets/ChatInputs.h"
 #include "tracker/nets/ChatTracker.h"
 #include "tracker/nets/Trainer.h"
@@ -32,7 +32,7 @@ struct TrainRequest {
   std::string out_model;  ///< model file to write; also MODEL.loss.csv and MODEL.loss.png
   std::string vo_model;   ///< vp only (required): the trained VO-ChAT
   /// vp only: the single-shot estimate VP-ChAT learns to correct, saved with the model (the
-  /// paper's WLS fix, or the fused 4-array pose of tracker/FusedPose.h).
+  /// paper's WLS fix, or the fused 4-array pose of tracker/localization/FusedPose.h).
   tracker::nets::VpChatFix fix = tracker::nets::VpChatFix::kWls;
   int epochs = 0;          ///< max epochs, >= 0; 0: the paper's 500 (vo) / 1000 (vp)
   std::uint64_t seed = 1;  ///< net initialisation, split, shuffling and noise

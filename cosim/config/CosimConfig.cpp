@@ -295,7 +295,7 @@ ConfigSchema makeConfigSchema(CosimConfig* c) {
   s.addBool("tracker.ukf", &c->tracker.ukf, "run the UKF baseline (Bader et al.) with odometry");
   s.addBool("tracker.fused", &c->tracker.fused,
             "fused pose estimate: position, heading and clock from the paths of all four arrays "
-            "by robust nonlinear least squares (tracker/FusedPose.h)");
+            "by robust nonlinear least squares (tracker/localization/FusedPose.h)");
   s.addPath("tracker.vochat_model", &c->tracker.vochat_model,
             "VO-ChAT model file (cosim train vo); empty: no orientation net");
   s.addPath("tracker.vpchat_model", &c->tracker.vpchat_model,

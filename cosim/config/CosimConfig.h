@@ -3,9 +3,9 @@
 #include <string>
 #include <vector>
 
-#include "channel/ImageMethodTracer.h"
 #include "channel/radio/ArrayLayout.h"
 #include "channel/radio/RadioOptions.h"
+#include "channel/raytrace/ImageMethodTracer.h"
 #include "cosim/config/ConfigSchema.h"
 #include "cosim/config/DriverProfile.h"
 #include "cosim/loop/OdometrySynthesizer.h"
@@ -29,14 +29,14 @@ struct TrackerLoopOptions {
   /// "none" (no compensation).
   std::string orientation = "estimated";
   bool ukf = true;  ///< run the UKF baseline (needs [odometry]) next to WLS and the EKF
-  /// Run the fused 4-array pose estimate (tracker/FusedPose.h): position, heading and clock
-  /// from every detected path by robust nonlinear least squares.
+  /// Run the fused 4-array pose estimate (tracker/localization/FusedPose.h): position, heading and
+  /// clock from every detected path by robust nonlinear least squares.
   bool fused = true;
   /// Trained VO-ChAT / VP-ChAT models (`cosim train`); empty: not in the loop. orientation =
   /// estimated needs the VO-ChAT model.
   std::string vochat_model;
   std::string vpchat_model;
-  /// Mirror paths received through an array's back lobe (tracker/BackLobeResolver.h).
+  /// Mirror paths received through an array's back lobe (tracker/fmomp/BackLobeResolver.h).
   bool back_lobe_resolution = true;
 };
 

@@ -7,8 +7,8 @@
 #include <nlohmann/json.hpp>
 
 #include "channel/radio/Ura.h"
-#include "tracker/ChannelMetrics.h"
-#include "tracker/Statistics.h"
+#include "tracker/common/Statistics.h"
+#include "tracker/fmomp/ChannelMetrics.h"
 
 namespace canyon::cosim {
 namespace {

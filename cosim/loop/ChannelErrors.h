@@ -8,7 +8,7 @@
 
 #include "channel/Path.h"
 #include "channel/radio/ArrayLayout.h"
-#include "tracker/ChannelEstimate.h"
+#include "tracker/fmomp/ChannelEstimate.h"
 
 // Channel-tracking errors of one run: each detected estimated path matched to its closest true
 // path of the same array by tracker::matchToTruth; the truth is converted here, in cosim/.

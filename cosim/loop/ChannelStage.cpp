@@ -5,9 +5,9 @@
 #include <stdexcept>
 #include <utility>
 
-#include "channel/PathCsv.h"
-#include "tracker/Stopwatch.h"
+#include "channel/sources/PathCsv.h"
 #include "cosim/loop/ThreadCount.h"
+#include "tracker/common/Stopwatch.h"
 
 namespace canyon::cosim {
 ChannelStage::ChannelStage(const CosimConfig& config, std::unique_ptr<channel::PathSource> source,

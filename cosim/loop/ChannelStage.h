@@ -6,10 +6,10 @@
 #include <vector>
 
 #include "channel/PathSource.h"
-#include "channel/Scene.h"
 #include "channel/radio/BeamPlan.h"
 #include "channel/radio/Measurements.h"
 #include "channel/radio/ReceiveWindow.h"
+#include "channel/raytrace/Scene.h"
 #include "channel/synthesis/MeasurementDiagnostics.h"
 #include "channel/synthesis/MeasurementSynthesizer.h"
 #include "cosim/config/CosimConfig.h"

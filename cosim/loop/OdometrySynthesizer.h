@@ -6,7 +6,7 @@
 #include <string>
 
 #include "channel/TrafficSnapshot.h"
-#include "tracker/Ukf.h"
+#include "tracker/filters/Ukf.h"
 
 // The ego's onboard motion sensors, synthesised from the true trajectory as the radio
 // measurements are synthesised from the true paths: an odometer speed and a gyroscope yaw rate

@@ -7,7 +7,7 @@
 #include <vector>
 
 #include "cosim/loop/ThreadCount.h"
-#include "tracker/Stopwatch.h"
+#include "tracker/common/Stopwatch.h"
 
 namespace canyon::cosim {
 namespace {

@@ -7,7 +7,7 @@
 #include "channel/radio/Measurements.h"
 #include "channel/radio/ReceiveWindow.h"
 #include "cosim/config/CosimConfig.h"
-#include "tracker/ChannelTracker.h"
+#include "tracker/fmomp/ChannelTracker.h"
 #include "tracker/pipeline/ReceiverPipeline.h"
 
 // The receiver's half of a step, fed with measurements only: F-MOMP on the four arrays

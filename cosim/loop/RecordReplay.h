@@ -8,7 +8,7 @@
 
 #include "cosim/config/CosimConfig.h"
 #include "cosim/records/TrajectoryRecord.h"
-#include "tracker/LocalizationTypes.h"
+#include "tracker/localization/LocalizationTypes.h"
 #include "tracker/nets/ChatInputs.h"
 #include "tracker/nets/ChatTracker.h"
 #include "tracker/nets/TrainingSamples.h"

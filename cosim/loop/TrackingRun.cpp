@@ -13,7 +13,7 @@
 #include "cosim/records/SummaryFile.h"
 #include "cosim/records/TrackingCsv.h"
 #include "cosim/records/TrajectoryFile.h"
-#include "tracker/Statistics.h"
+#include "tracker/common/Statistics.h"
 
 namespace canyon::cosim {
 

@@ -10,8 +10,8 @@
 #include <nlohmann/json_fwd.hpp>
 
 #include "channel/PathSource.h"
-#include "channel/Scene.h"
 #include "channel/bounds/StepBound.h"
+#include "channel/raytrace/Scene.h"
 #include "cosim/config/CosimConfig.h"
 #include "cosim/loop/ChannelErrors.h"
 #include "cosim/loop/ChannelStage.h"

@@ -8,7 +8,7 @@
 #include <numeric>
 
 #include "cosim/records/OrderedJsonFile.h"
-#include "tracker/Statistics.h"
+#include "tracker/common/Statistics.h"
 
 namespace canyon::cosim {
 namespace {

@@ -9,8 +9,8 @@
 // text of the file.
 namespace canyon::cosim {
 
-/// Percentiles 50/80/95 and the mean of `values` (tracker/Statistics.h's percentile) as a JSON
-/// object; null when there are no values (the schema allows null for such a block).
+/// Percentiles 50/80/95 and the mean of `values` (tracker/common/Statistics.h's percentile) as a
+/// JSON object; null when there are no values (the schema allows null for such a block).
 nlohmann::ordered_json percentileSummary(std::vector<double> values);
 
 /// The text of summary.json: numbers to six significant digits, whole numbers as integers, NaN

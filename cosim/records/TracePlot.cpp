@@ -9,8 +9,8 @@
 #include <stdexcept>
 #include <vector>
 
-#include "channel/PathCsv.h"
 #include "channel/radio/Constants.h"
+#include "channel/sources/PathCsv.h"
 #include "cosim/jobs/Subprocess.h"
 
 namespace canyon::cosim {

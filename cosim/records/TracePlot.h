@@ -4,9 +4,9 @@
 #include <vector>
 
 #include "channel/Path.h"
-#include "channel/Scene.h"
 #include "channel/TrafficSnapshot.h"
 #include "channel/radio/ArrayLayout.h"
+#include "channel/raytrace/Scene.h"
 
 // Top-view PNG of one traced step: writes the side files scripts/plot_trace.py reads
 // (buildings as a SUMO polygon file, vehicles CSV, paths CSV, a JSON of the BS, the ego and its

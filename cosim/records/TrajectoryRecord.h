@@ -10,7 +10,7 @@
 #include "channel/Path.h"
 #include "channel/bounds/CrlbTypes.h"
 #include "channel/radio/ArrayLayout.h"
-#include "tracker/ChannelEstimate.h"
+#include "tracker/fmomp/ChannelEstimate.h"
 
 // Everything one run knows about one ego trajectory, step by step: ground truth (pose, true
 // paths, clock error) next to what the receiver estimated (F-MOMP's Z per array, the fixes of
@@ -54,7 +54,8 @@ struct TrajectoryStep {
   PositionFix ekf, ukf, vpchat;
   bool vochat_valid = false;
   double vochat_heading_rad = 0.0;
-  /// The fused pose estimate (tracker.fused; tracker/FusedPose.h); heading NaN when not valid.
+  /// The fused pose estimate (tracker.fused; tracker/localization/FusedPose.h); heading NaN when
+  /// not valid.
   PositionFix fused;
   double fused_heading_rad = 0.0;
   /// Odometry given to the UKF (noisy speed and yaw rate, synthesised from truth like the

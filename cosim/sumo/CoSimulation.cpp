@@ -7,7 +7,7 @@
 
 #include "cosim/config/SeedSequence.h"
 #include "cosim/sumo/SumoFrame.h"
-#include "tracker/Stopwatch.h"
+#include "tracker/common/Stopwatch.h"
 
 namespace canyon::cosim {
 namespace {

@@ -23,21 +23,21 @@
 
 #include <Eigen/Core>
 
-#include "channel/ImageMethodTracer.h"
 #include "channel/Path.h"
-#include "channel/Scene.h"
-#include "channel/SceneLoader.h"
 #include "channel/TrafficSnapshot.h"
 #include "channel/radio/ArrayLayout.h"
 #include "channel/radio/Constants.h"
 #include "channel/radio/Measurements.h"
 #include "channel/radio/RadioOptions.h"
+#include "channel/raytrace/ImageMethodTracer.h"
+#include "channel/raytrace/Scene.h"
+#include "channel/raytrace/SceneLoader.h"
 #include "channel/synthesis/MeasurementSynthesizer.h"
-#include "tracker/ChannelEstimate.h"
-#include "tracker/ChannelTracker.h"
-#include "tracker/OrientationCompensation.h"
-#include "tracker/PathSelection.h"
-#include "tracker/WlsLocalizer.h"
+#include "tracker/fmomp/ChannelEstimate.h"
+#include "tracker/fmomp/ChannelTracker.h"
+#include "tracker/localization/OrientationCompensation.h"
+#include "tracker/localization/PathSelection.h"
+#include "tracker/localization/WlsLocalizer.h"
 
 #ifndef PLUGIN_LOOP_DEFAULT_BUILDINGS
 #define PLUGIN_LOOP_DEFAULT_BUILDINGS ""

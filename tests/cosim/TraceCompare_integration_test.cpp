@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "channel/AuthorsRaytraceSource.h"
+#include "channel/sources/AuthorsRaytraceSource.h"
 #include "cosim/calibration/ChannelStatistics.h"
 #include "tests/cosim/ScratchDirTest.h"
 #include "tests/cosim/TextFile.h"

@@ -9,9 +9,9 @@
 
 #include <gtest/gtest.h>
 
-#include "channel/ImageMethodTracer.h"
-#include "channel/SceneLoader.h"
-#include "channel/SyntheticTraffic.h"
+#include "channel/raytrace/ImageMethodTracer.h"
+#include "channel/raytrace/SceneLoader.h"
+#include "channel/sources/SyntheticTraffic.h"
 #include "cosim/config/ResourcePaths.h"
 
 namespace canyon::cosim {

@@ -49,9 +49,9 @@ endforeach()
 set(include_root ${prefix}/include/canyon-cosim)
 foreach(f bin/cosim share/canyon-cosim/scenarios/urban_canyon/canyon.poly.xml
           share/canyon-cosim/scenarios/urban_canyon/default.ini
-          include/canyon-cosim/channel/ImageMethodTracer.h
+          include/canyon-cosim/channel/raytrace/ImageMethodTracer.h
           include/canyon-cosim/channel/synthesis/MeasurementSynthesizer.h
-          include/canyon-cosim/tracker/ChannelTracker.h
+          include/canyon-cosim/tracker/fmomp/ChannelTracker.h
           include/canyon-cosim/tracker/nets/ChatNets.h
           include/canyon-cosim/driver_model/LookaheadDriver.h
           include/canyon-cosim/tracker/pipeline/ReceiverPipeline.h)
@@ -66,12 +66,12 @@ foreach(f ${scripts})
     list(APPEND problems "missing share/canyon-cosim/scripts/${f}")
   endif()
 endforeach()
-foreach(f tracker/nets/ChatModules.h tracker/FMompKernels.h cosim)
+foreach(f tracker/nets/ChatModules.h tracker/fmomp/FMompKernels.h cosim)
   if(EXISTS ${include_root}/${f})
     list(APPEND problems "internal ${f} is installed")
   endif()
 endforeach()
-foreach(lib radio channel tracker nets driver_model)
+foreach(lib radio channel tracker_common fmomp localization filters nets pipeline driver_model)
   file(GLOB found ${prefix}/*/libcanyon_${lib}.* ${prefix}/*/*/libcanyon_${lib}.*)
   if(NOT found)
     list(APPEND problems "no libcanyon_${lib} installed")

@@ -10,10 +10,10 @@
 #include <limits>
 #include <random>
 #include <vector>
-#include "tracker/LocalizationMetrics.h"
-#include "tracker/OrientationCompensation.h"
-#include "tracker/PathSelection.h"
-#include "tracker/WlsLocalizer.h"
+#include "tracker/localization/LocalizationMetrics.h"
+#include "tracker/localization/OrientationCompensation.h"
+#include "tracker/localization/PathSelection.h"
+#include "tracker/localization/WlsLocalizer.h"
 
 namespace canyon::tracker {
 

@@ -5,7 +5,7 @@
 #include <stdexcept>
 #include <utility>
 
-#include "tracker/OptionCheck.h"
+#include "tracker/common/OptionCheck.h"
 
 namespace canyon::tracker::nets {
 namespace {

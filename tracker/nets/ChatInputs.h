@@ -11,8 +11,8 @@
 #include <Eigen/Core>
 
 #include "channel/radio/ArrayLayout.h"
-#include "tracker/ChannelEstimate.h"
-#include "tracker/LocalizationTypes.h"
+#include "tracker/fmomp/ChannelEstimate.h"
+#include "tracker/localization/LocalizationTypes.h"
 #include "tracker/nets/ChatNets.h"
 
 // The inputs of VO-ChAT and VP-ChAT (paper Sec. III-B, III-D) built from the last Gamma steps of

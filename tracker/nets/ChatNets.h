@@ -38,7 +38,7 @@ struct OrientationNetOptions {
 /// the clock its delays are compensated with). Part of a model's input contract, saved with it.
 enum class VpChatFix {
   kWls,    ///< the WLS fix of eq. (loc_WLS), as in the paper
-  kFused,  ///< the fused 4-array pose (tracker/FusedPose.h; not in the paper)
+  kFused,  ///< the fused 4-array pose (tracker/localization/FusedPose.h; not in the paper)
 };
 const char* toString(VpChatFix fix);
 /// "wls" or "fused"; throws std::invalid_argument naming the value otherwise.

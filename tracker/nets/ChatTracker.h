@@ -7,8 +7,8 @@
 #include <Eigen/Core>
 
 #include "channel/radio/ArrayLayout.h"
-#include "tracker/ChannelEstimate.h"
-#include "tracker/LocalizationTypes.h"
+#include "tracker/fmomp/ChannelEstimate.h"
+#include "tracker/localization/LocalizationTypes.h"
 #include "tracker/nets/ChatInputs.h"
 #include "tracker/nets/ChatNets.h"
 

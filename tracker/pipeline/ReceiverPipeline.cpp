@@ -6,8 +6,8 @@
 #include <stdexcept>
 #include <vector>
 
-#include "tracker/OptionCheck.h"
-#include "tracker/Stopwatch.h"
+#include "tracker/common/OptionCheck.h"
+#include "tracker/common/Stopwatch.h"
 
 namespace canyon::tracker {
 

@@ -6,12 +6,12 @@
 
 #include <Eigen/Core>
 
-#include "tracker/Ekf.h"
-#include "tracker/FusedPose.h"
-#include "tracker/LocalizationTypes.h"
-#include "tracker/OrientationCompensation.h"
-#include "tracker/Ukf.h"
-#include "tracker/WlsLocalizer.h"
+#include "tracker/filters/Ekf.h"
+#include "tracker/filters/Ukf.h"
+#include "tracker/localization/FusedPose.h"
+#include "tracker/localization/LocalizationTypes.h"
+#include "tracker/localization/OrientationCompensation.h"
+#include "tracker/localization/WlsLocalizer.h"
 #include "tracker/nets/ChatInputs.h"
 #include "tracker/nets/ChatTracker.h"
 

@@ -6,7 +6,7 @@
 #include <complex>
 #include <stdexcept>
 
-#include "tracker/PathSelection.h"
+#include "tracker/localization/PathSelection.h"
 #include "tracker/nets/ChatInputs.h"
 
 namespace canyon::tracker::nets {
