@@ -19,6 +19,10 @@ option(CANYON_WERROR "Treat compiler warnings as errors (on in CI)" OFF)
 option(CANYON_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
 option(CANYON_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(CANYON_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+# The ns-3 adapter (adapters/ns3/, docs/ns3.md): AUTO builds it when ns-3 3.37 is found (Debian:
+# libns3-dev, ns3, libgsl-dev), ON requires it, OFF skips it.
+set(CANYON_NS3 AUTO CACHE STRING "Build the ns-3 adapter: AUTO (when ns-3 is found), ON, OFF")
+set_property(CACHE CANYON_NS3 PROPERTY STRINGS AUTO ON OFF)
 # Shared module libraries keep their private dependencies (LibTorch, tinyxml2, zlib) out of the
 # installed package's link interface; static ones work too, with those found again by the
 # package config (docs/library.md).
@@ -97,6 +101,19 @@ add_subdirectory(driver_model)
 add_subdirectory(channel)
 add_subdirectory(tracker)
 add_subdirectory(cosim)
+if(NOT CANYON_NS3 STREQUAL "OFF")
+  if(CANYON_NS3 STREQUAL "ON")
+    find_package(ns3 3.37 REQUIRED)
+  else()
+    find_package(ns3 3.37 QUIET)
+  endif()
+  if(ns3_FOUND)
+    message(STATUS "ns-3 ${ns3_VERSION} found: building the ns-3 adapter (adapters/ns3)")
+    add_subdirectory(adapters/ns3)
+  else()
+    message(STATUS "ns-3 3.37 not found: the ns-3 adapter is not built (CANYON_NS3=AUTO)")
+  endif()
+endif()
 
 # `cmake --install`: the module libraries as the package canyon-cosim (targets canyon::radio,
 # canyon::channel, canyon::tracker, canyon::nets, canyon::driver_model; headers under

@@ -17,6 +17,8 @@ PACKAGES=(
   libnlopt-dev                       # cosim calibrate-driver: the fit's optimiser
   libtorch-dev libopenblas0-openmp   # VO-ChAT / VP-ChAT (OpenBLAS: ~12x faster than reference BLAS)
   python3 python3-matplotlib python3-h5py  # plots
+  libns3-dev ns3 libgsl-dev          # the ns-3 3.37 adapter (adapters/ns3; ns3: the CMake package's
+                                     # helper programs, libgsl-dev: libns3-spectrum's link line)
 )
 
 missing=()

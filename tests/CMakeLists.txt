@@ -44,6 +44,9 @@ canyon_module_tests(tracker/filters canyon_filters canyon_channel)
 canyon_module_tests(tracker/nets canyon_nets ${TORCH_LIBRARIES})
 canyon_module_tests(tracker/pipeline canyon_pipeline)
 canyon_module_tests(cosim canyon_cosim)
+if(TARGET canyon_ns3)  # the ns-3 adapter, when ns-3 is found (CANYON_NS3)
+  add_subdirectory(adapters/ns3)
+endif()
 
 # docs/design.md's dependency rule, checked on the sources: the tracker sees measurements only.
 add_test(NAME tracker_includes_no_ground_truth

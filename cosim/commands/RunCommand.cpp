@@ -113,7 +113,8 @@ void printSummaryTable(const nlohmann::ordered_json& summary) {
 }
 
 RunResult runScenario(const CosimConfig& config, const std::string& effective_ini,
-                      const RunOutput& out) {
+                      const RunOutput& out,
+                      const std::function<void(const TrajectoryStep&)>& on_step) {
   const bool quiet = out.quiet;
   RunDirectory dir(out.dir, out.overwrite);
   writeFileAtomically(dir.file("config.ini"), effective_ini);
@@ -139,6 +140,7 @@ RunResult runScenario(const CosimConfig& config, const std::string& effective_in
     throwIfInterrupted();
     recorder.write(sim.current(), sim.others());
     tracking.step(snapshotOf(sim));
+    if (on_step) on_step(tracking.record().steps.back());
     lateral_abs_m.push_back(std::abs(sim.current().lateral_offset_m));
     heading_dev_abs_deg.push_back(std::abs(radToDeg(sim.current().heading_deviation_rad)));
     sumo_ms += sim.lastSumoMs();

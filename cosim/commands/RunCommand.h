@@ -1,12 +1,14 @@
 #pragma once
 
 #include <filesystem>
+#include <functional>
 #include <string>
 #include <vector>
 
 #include <nlohmann/json_fwd.hpp>
 
 #include "cosim/config/CosimConfig.h"
+#include "cosim/records/TrajectoryRecord.h"
 
 namespace canyon::cosim {
 
@@ -32,7 +34,10 @@ struct RunOutput {
 /// tracking records. Progress goes to stdout on runs longer than a few seconds. Throws
 /// ConfigError when `out.dir` may not be written, std::runtime_error on SUMO or I/O failures
 /// and Interrupted on SIGINT / SIGTERM (nothing left behind in any case).
+/// `on_step` (optional) is called after every step with the step's record (truth and
+/// estimates), before SUMO advances: another simulator's hook into the loop (adapters/ns3).
 RunResult runScenario(const CosimConfig& config, const std::string& effective_ini,
-                      const RunOutput& out);
+                      const RunOutput& out,
+                      const std::function<void(const TrajectoryStep&)>& on_step = {});
 
 }  // namespace canyon::cosim
