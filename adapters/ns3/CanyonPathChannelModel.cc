@@ -14,7 +14,9 @@ namespace canyon::ns3adapter {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
-constexpr double kSpeedOfLight_mps = 299792458.0;
+// ThreeGppSpectrumPropagationLossModel's Doppler factor uses c = 3e8 m/s (not 299792458): the
+// pre-rotation must use the same to cancel it (0.3 rad apart at 15 m/s, t = 20 ms otherwise).
+constexpr double kNs3SpeedOfLight_mps = 3e8;
 constexpr std::size_t kMaxNs3Clusters = 255;
 
 ns3::Vector unitVector(const WorldDirection& d) {
@@ -149,8 +151,8 @@ ns3::Ptr<const ns3::MatrixBasedChannelModel::ChannelMatrix> CanyonPathChannelMod
     const ns3::Vector r_bs = unitVector(p.aod), r_car = unitVector(p.aoa);
     // Strip the carrier phase (ns-3 applies exp(-j 2 pi f tau'_n)); undo ns-3's Doppler phase at
     // the step time (zero with zero velocities).
-    const double doppler_rad =
-        2.0 * kPi * t_s * frequency_hz_ / kSpeedOfLight_mps * (dot(r_car, v_car) + dot(r_bs, v_bs));
+    const double doppler_rad = 2.0 * kPi * t_s * frequency_hz_ / kNs3SpeedOfLight_mps *
+                               (dot(r_car, v_car) + dot(r_bs, v_bs));
     const std::complex<double> g =
         p.gain * std::polar(1.0, 2.0 * kPi * frequency_hz_ * p.delay_s - doppler_rad);
     const std::vector<std::complex<double>> a = arrayResponse(*car, r_car);

@@ -39,8 +39,15 @@ def main(d):
     grid = np.array([snr_rb[s] for s in steps])
     diff = np.array([abs(float(r["difference_db"])) for r in link])
 
-    fig, ax = plt.subplots(4, 1, figsize=(9, 11), sharex=True,
-                           gridspec_kw={"height_ratios": [3, 2, 2, 1.2]})
+    # Per array: how far the tracker's beams fall below the genie's (downlink, at f_c).
+    gap = defaultdict(dict)
+    for r in link:
+        if r["direction"] == "downlink":
+            gap[int(r["array"])].setdefault(int(r["step"]), {})[r["beams"]] = float(
+                r["ns3_gain_fc_db"])
+
+    fig, ax = plt.subplots(5, 1, figsize=(9, 13), sharex=True,
+                           gridspec_kw={"height_ratios": [3, 2, 2, 2, 1.2]})
     f_mhz = (np.arange(nrb) - nrb // 2) * 1.44
     im = ax[0].imshow(grid.T, aspect="auto", origin="lower", cmap="viridis",
                       extent=[t[0], t[-1] + 0.01, f_mhz[0] - 0.72, f_mhz[-1] + 0.72])
@@ -59,12 +66,22 @@ def main(d):
     ax[2].set_title("sum over RBs of B_RB log2(1 + SNR): a bound, not an NR throughput", fontsize=9)
     ax[2].legend(loc="lower left")
     ax[2].grid(alpha=0.3)
-    ax[3].semilogy([float(r["time_s"]) - t0 for r in link], np.maximum(diff, 1e-12), ".",
+    names = ["front", "back", "right", "left"]
+    for a in sorted(gap):
+        ss = sorted(k for k, v in gap[a].items() if "tracker" in v and "genie" in v)
+        ax[3].plot([float(best[k]["tracker"]["time_s"]) - t0 if k in best else np.nan for k in ss],
+                   [gap[a][k]["genie"] - gap[a][k]["tracker"] for k in ss], lw=1,
+                   label=names[a] if a < 4 else str(a))
+    ax[3].set_ylabel("genie - tracker\ngain at f_c [dB]")
+    ax[3].set_title("each array with its own beams (the served array is the best one)", fontsize=9)
+    ax[3].legend(loc="upper left", ncol=4, fontsize=8)
+    ax[3].grid(alpha=0.3)
+    ax[4].semilogy([float(r["time_s"]) - t0 for r in link], np.maximum(diff, 1e-12), ".",
                    ms=2)
-    ax[3].axhline(0.01, color="r", lw=0.8, label="0.01 dB")
-    ax[3].set_ylabel("|ns-3 - cosim|\nat f_c [dB]")
-    ax[3].set_xlabel("time since the first step [s]")
-    ax[3].legend(loc="upper right")
+    ax[4].axhline(0.01, color="r", lw=0.8, label="0.01 dB")
+    ax[4].set_ylabel("|ns-3 - cosim|\nat f_c [dB]")
+    ax[4].set_xlabel("time since the first step [s]")
+    ax[4].legend(loc="upper right")
     fig.tight_layout()
     fig.savefig(f"{d}/ns3.png", dpi=110)
     print(f"wrote {d}/ns3.png")

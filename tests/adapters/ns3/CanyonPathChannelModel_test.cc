@@ -240,6 +240,34 @@ TEST(LinkScene, DownlinkEqualsUplinkAndSinglePathGain) {
   ns3::Simulator::Destroy();
 }
 
+TEST(LinkScene, VelocitiesLeaveTheStepStartUnchangedAndAddDopplerWithin) {
+  // The first probe of a step runs at the step time exactly: the pre-rotation cancels ns-3's
+  // Doppler phase there; 3 ms later two paths of different Doppler have moved apart.
+  auto run = [](bool velocities) {
+    std::vector<ProbeResult> got;
+    LinkSceneOptions o;
+    o.num_resource_blocks = 1;
+    o.velocities = velocities;
+    LinkScene scene(smallGeometry(), o, [&](const ProbeResult& r) { got.push_back(r); });
+    LinkStep s = stepWith(0, 1.0);
+    s.velocity_world_mps = {15.0, 0.5, 0.0};
+    for (CarArrayStep& c : s.arrays) c.tracker = {true, c.paths[0].aod, c.paths[0].aoa};
+    scene.ScheduleStep(s, ns3::Seconds(0.02), {ns3::Seconds(0.0), ns3::Seconds(0.003)});
+    ns3::Simulator::Run();
+    ns3::Simulator::Destroy();
+    return got;
+  };
+  const std::vector<ProbeResult> still = run(false), moving = run(true);
+  ASSERT_EQ(still.size(), moving.size());
+  ASSERT_EQ(still.size(), 2u * 12u);
+  // Probe 0: array 0, downlink, tracker's beams, at t = 0.02 s exactly.
+  EXPECT_NEAR(moving[0].time_s, 0.02, 1e-15);
+  EXPECT_NEAR(moving[0].gain_at_carrier, still[0].gain_at_carrier, 1e-9 * still[0].gain_at_carrier);
+  // Probe 12: the same 3 ms later.
+  EXPECT_EQ(still[12].gain_at_carrier, still[0].gain_at_carrier);
+  EXPECT_GT(std::abs(moving[12].gain_at_carrier / still[12].gain_at_carrier - 1.0), 1e-3);
+}
+
 TEST(LinkSceneOptions, RejectsAnEvenNumberOfBlocks) {
   LinkSceneOptions o;
   o.num_resource_blocks = 132;
