@@ -193,6 +193,8 @@ bool runLockstep(const LockstepRequest& request,
         .ok;
   } catch (const cosim::ConfigError& e) {
     throw BadInput(e.what());
+  } catch (const cosim::Interrupted& e) {
+    throw Interrupted(e.what(), e.signalNumber());
   }
 }
 

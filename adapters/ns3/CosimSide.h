@@ -20,6 +20,17 @@ class BadInput : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/// SIGINT / SIGTERM stopped cosim's loop (exit code 128 + signal); nothing was committed.
+class Interrupted : public std::runtime_error {
+ public:
+  Interrupted(const std::string& what, int signal_number)
+      : std::runtime_error(what), signal_(signal_number) {}
+  int signalNumber() const { return signal_; }
+
+ private:
+  int signal_;
+};
+
 struct RunSteps {
   LinkGeometry geometry;
   std::vector<LinkStep> steps;
@@ -37,8 +48,8 @@ struct LockstepRequest {
 
 /// cosim's closed loop (SUMO, ray tracer, radio, tracker) into `run_dir`, calling
 /// `on_geometry` once before the first step and `on_step` after every step, before SUMO
-/// advances. Throws BadInput on a configuration error; returns false when SUMO stopped the run
-/// early (records up to then kept).
+/// advances. Throws BadInput on a configuration error, Interrupted on SIGINT / SIGTERM; returns
+/// false when SUMO stopped the run early (records up to then kept).
 bool runLockstep(const LockstepRequest& request,
                  const std::function<void(const LinkGeometry&)>& on_geometry,
                  const std::function<void(const LinkStep&)>& on_step);

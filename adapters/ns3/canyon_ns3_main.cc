@@ -209,6 +209,9 @@ int main(int argc, char** argv) {
   }
   try {
     return run(parse(argc, argv));
+  } catch (const Interrupted& e) {
+    std::cerr << "canyon-ns3: " << e.what() << "; nothing was written\n";
+    return 128 + e.signalNumber();
   } catch (const BadInput& e) {
     std::cerr << "canyon-ns3: " << e.what() << "\n\n" << kUsage;
     return kExitUsage;
