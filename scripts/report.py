@@ -204,6 +204,14 @@ def load_steps(run_dir):
     return out
 
 
+def load_lb(run_dir):
+    """The pose LB of the misspecified bound on its computed steps (mcrb.csv), or None."""
+    rows = read_csv(os.path.join(run_dir, "mcrb.csv"))
+    v = np.array([float(r["lb_position_m"]) for r in rows if "lb_position_m" in r])
+    v = v[np.isfinite(v)]
+    return v if len(v) else None
+
+
 def percentiles(v):
     if v is None or len(v) == 0:
         return None
@@ -269,9 +277,10 @@ def legend(ax, **kwargs):
         ax.legend(**kwargs)
 
 
-def plot_cdf(path, pooled, xlabel, title, bound=None):
+def plot_cdf(path, pooled, xlabel, title, bound=None, lb=None):
     """A CDF per estimator; with `bound` (per-step values) the bound's CDF, dashed black, on the
-    same axes, which are then logarithmic in x."""
+    same axes, which are then logarithmic in x; with `lb` the misspecified bound's LB (every N
+    steps, mcrb.csv), dotted black."""
     fig, ax = plt.subplots(figsize=(6, 4))
     for est, v in pooled.items():
         v = np.sort(v)
@@ -280,6 +289,11 @@ def plot_cdf(path, pooled, xlabel, title, bound=None):
         b = np.sort(bound)
         ax.step(b, np.arange(1, len(b) + 1) / len(b), where="post", color="black", ls="--",
                 label=f"Cramer-Rao bound (n={len(b)})")
+        ax.set_xscale("log")
+    if lb is not None and len(lb) > 0:
+        b = np.sort(lb)
+        ax.step(b, np.arange(1, len(b) + 1) / len(b), where="post", color="black", ls=":",
+                label=f"misspecified bound LB (n={len(b)})")
         ax.set_xscale("log")
     ax.set_xlabel(xlabel)
     ax.set_ylabel("CDF")
@@ -434,9 +448,11 @@ def main():
         return np.concatenate(parts) if parts else None
 
     if pooled:
+        lbs = [load_lb(j["result_dir"]) for j in finished]
+        lbs = [v for v in lbs if v is not None]
         plot_cdf(os.path.join(staging, "cdf_position_error.png"), pooled, "position error [m]",
                  "position error CDF" + (f" ({len(finished)} jobs pooled)" if is_sweep else ""),
-                 bound=pooled_bound("position"))
+                 bound=pooled_bound("position"), lb=np.concatenate(lbs) if lbs else None)
         plots.append(("Position error CDF", "cdf_position_error.png"))
     pooled_o = {e: np.concatenate([s["orientation"][e] for s in steps.values()
                                    if e in s["orientation"]])

@@ -56,28 +56,40 @@ void residuals(const std::vector<Observation>& obs, const Eigen::VectorXd& phi,
   }
 }
 
-}  // namespace
-
-PoseMisspecifiedBound poseMisspecifiedBound(
-    const std::array<ArrayMisspecifiedBound, radio::kNumEgoArrays>& channels,
-    const std::array<double, radio::kNumEgoArrays>& window_start_rx_s,
-    const channel::PathSet& paths, const Eigen::Vector2d& center_m, double heading_rad,
-    double clock_error_s, const radio::BsArray& bs, const radio::EgoArrayLayout& layout) {
-  PoseMisspecifiedBound out;
+/// The fit of the pose to observed channel parameters: observations, W and C (block diagonal
+/// over the arrays), and the truth phi_bar = [p_bar, true scatterers].
+struct PoseProblem {
   std::vector<Observation> obs;
+  Eigen::MatrixXd w, c;
+  Eigen::VectorXd truth;
+  int los = 0, reflections = 0;
+};
+
+PoseProblem buildProblem(const std::array<ArrayMisspecifiedBound, radio::kNumEgoArrays>& channels,
+                         const AlternativePaths* alternatives,
+                         const std::array<double, radio::kNumEgoArrays>& window_start_rx_s,
+                         const channel::PathSet& paths, const Eigen::Vector2d& center_m,
+                         double heading_rad, double clock_error_s, const radio::BsArray& bs,
+                         const radio::EgoArrayLayout& layout) {
+  PoseProblem out;
   std::vector<Eigen::Vector3d> scatterers;
-  // W and C are block diagonal over the arrays (independent noise).
   std::vector<Eigen::MatrixXd> w_blocks, c_blocks;
   for (int a = 0; a < radio::kNumEgoArrays; ++a) {
     const ArrayMisspecifiedBound& ch = channels[static_cast<std::size_t>(a)];
     if (!ch.valid) continue;
     const Eigen::Vector3d r_a = layout.worldPosition(a, center_m, heading_rad);
     const int n = static_cast<int>(ch.pseudo_true.size());
+    const auto observed = [&](int k) -> const LocalPath* {
+      if (alternatives == nullptr) return &ch.pseudo_true[static_cast<std::size_t>(k)];
+      const auto& alt = (*alternatives)[static_cast<std::size_t>(a)];
+      if (k >= static_cast<int>(alt.size()) || !alt[static_cast<std::size_t>(k)]) return nullptr;
+      return &*alt[static_cast<std::size_t>(k)];
+    };
     std::vector<int> used;
     std::vector<std::optional<Eigen::Vector3d>> scatterer;
     for (int k = 0; k < n; ++k) {
       const int t = ch.truth_index[static_cast<std::size_t>(k)];
-      if (t < 0) continue;
+      if (t < 0 || observed(k) == nullptr) continue;
       const channel::Path& p = paths[static_cast<std::size_t>(a)][static_cast<std::size_t>(t)];
       std::optional<Eigen::Vector3d> s;
       if (p.order == 1) s = singleBounceScatterer(p, r_a, bs);
@@ -113,7 +125,7 @@ PoseMisspecifiedBound poseMisspecifiedBound(
     w_blocks.push_back(w);
     c_blocks.push_back(mcrb);
     for (std::size_t u = 0; u < used.size(); ++u) {
-      const LocalPath& p = ch.pseudo_true[static_cast<std::size_t>(used[u])];
+      const LocalPath& p = *observed(used[u]);
       Observation o;
       o.array = a;
       o.eta << p.delay_in_window_s + window_start_rx_s[static_cast<std::size_t>(a)],
@@ -121,41 +133,88 @@ PoseMisspecifiedBound poseMisspecifiedBound(
       if (scatterer[u]) {
         o.scatterer = static_cast<int>(scatterers.size());
         scatterers.push_back(*scatterer[u]);
-        ++out.reflection_paths;
+        ++out.reflections;
       } else {
-        ++out.los_paths;
+        ++out.los;
       }
-      obs.push_back(o);
+      out.obs.push_back(o);
     }
   }
-  if (obs.empty()) return out;
-  const Eigen::Index nobs = 5 * static_cast<Eigen::Index>(obs.size());
-  Eigen::MatrixXd w = Eigen::MatrixXd::Zero(nobs, nobs), c = Eigen::MatrixXd::Zero(nobs, nobs);
+  const Eigen::Index nobs = 5 * static_cast<Eigen::Index>(out.obs.size());
+  out.w = Eigen::MatrixXd::Zero(nobs, nobs);
+  out.c = Eigen::MatrixXd::Zero(nobs, nobs);
   Eigen::Index at = 0;
   for (std::size_t b = 0; b < w_blocks.size(); ++b) {
     const Eigen::Index s = w_blocks[b].rows();
-    w.block(at, at, s, s) = w_blocks[b];
-    c.block(at, at, s, s) = c_blocks[b];
+    out.w.block(at, at, s, s) = w_blocks[b];
+    out.c.block(at, at, s, s) = c_blocks[b];
     at += s;
   }
-  // p_bar and the true scatterers; Gauss-Newton to p0 from there.
   const Eigen::Index np = 4 + 3 * static_cast<Eigen::Index>(scatterers.size());
-  Eigen::VectorXd truth(np);
-  truth << center_m.x(), center_m.y(), heading_rad, kSpeedOfLight_mps * clock_error_s;
+  out.truth.resize(np);
+  out.truth.head<4>() << center_m.x(), center_m.y(), heading_rad, kSpeedOfLight_mps * clock_error_s;
   for (std::size_t s = 0; s < scatterers.size(); ++s)
-    truth.segment<3>(4 + 3 * static_cast<Eigen::Index>(s)) = scatterers[s];
-  Eigen::VectorXd phi = truth, r;
+    out.truth.segment<3>(4 + 3 * static_cast<Eigen::Index>(s)) = scatterers[s];
+  return out;
+}
+
+/// Gauss-Newton from the truth to argmin (eta - g(phi))^T W (eta - g(phi)); false when
+/// T^T W T is singular.
+bool solvePose(const PoseProblem& pr, const radio::BsArray& bs, const radio::EgoArrayLayout& layout,
+               Eigen::VectorXd* phi, int* iterations) {
+  *phi = pr.truth;
+  Eigen::VectorXd r;
   Eigen::MatrixXd t, cov;
-  for (out.iterations = 0; out.iterations < 30; ++out.iterations) {
-    residuals(obs, phi, bs, layout, &r, &t);
-    if (!inverseInformation(t.transpose() * w * t, &cov)) return out;
-    const Eigen::VectorXd step = cov * (t.transpose() * w * r);
-    phi += step;
+  for (*iterations = 0; *iterations < 30; ++*iterations) {
+    residuals(pr.obs, *phi, bs, layout, &r, &t);
+    if (!inverseInformation(t.transpose() * pr.w * t, &cov)) return false;
+    const Eigen::VectorXd step = cov * (t.transpose() * pr.w * r);
+    *phi += step;
     if (step.head<2>().norm() < 1e-12 && std::abs(step[2]) < 1e-14) {
-      ++out.iterations;
+      ++*iterations;
       break;
     }
   }
+  return phi->allFinite();
+}
+
+}  // namespace
+
+std::optional<Eigen::Vector4d> mappedPose(
+    const std::array<ArrayMisspecifiedBound, radio::kNumEgoArrays>& channels,
+    const AlternativePaths& alternatives,
+    const std::array<double, radio::kNumEgoArrays>& window_start_rx_s,
+    const channel::PathSet& paths, const Eigen::Vector2d& center_m, double heading_rad,
+    double clock_error_s, const radio::BsArray& bs, const radio::EgoArrayLayout& layout) {
+  const PoseProblem pr = buildProblem(channels, &alternatives, window_start_rx_s, paths, center_m,
+                                      heading_rad, clock_error_s, bs, layout);
+  if (pr.obs.empty()) return std::nullopt;
+  Eigen::VectorXd phi;
+  int iterations = 0;
+  if (!solvePose(pr, bs, layout, &phi, &iterations)) return std::nullopt;
+  return Eigen::Vector4d(phi.head<4>());
+}
+
+PoseMisspecifiedBound poseMisspecifiedBound(
+    const std::array<ArrayMisspecifiedBound, radio::kNumEgoArrays>& channels,
+    const std::array<double, radio::kNumEgoArrays>& window_start_rx_s,
+    const channel::PathSet& paths, const Eigen::Vector2d& center_m, double heading_rad,
+    double clock_error_s, const radio::BsArray& bs, const radio::EgoArrayLayout& layout) {
+  PoseMisspecifiedBound out;
+  const PoseProblem pr = buildProblem(channels, nullptr, window_start_rx_s, paths, center_m,
+                                      heading_rad, clock_error_s, bs, layout);
+  out.los_paths = pr.los;
+  out.reflection_paths = pr.reflections;
+  if (pr.obs.empty()) return out;
+  const std::vector<Observation>& obs = pr.obs;
+  const Eigen::MatrixXd& w = pr.w;
+  const Eigen::MatrixXd& c = pr.c;
+  const Eigen::VectorXd& truth = pr.truth;
+  const Eigen::Index np = truth.size();
+  Eigen::VectorXd phi, r;
+  Eigen::MatrixXd t;
+  if (!solvePose(pr, bs, layout, &phi, &out.iterations)) return out;
+  out.p0 = phi.head<4>();
   // A_p: the Hessian of the half cost, central differences of its gradient -T^T W r.
   const auto gradient = [&](const Eigen::VectorXd& x) {
     Eigen::VectorXd rr;

@@ -1,6 +1,8 @@
 #pragma once
 
 #include <array>
+#include <optional>
+#include <vector>
 
 #include <Eigen/Core>
 
@@ -26,6 +28,7 @@ namespace canyon::bounds {
 struct PoseMisspecifiedBound {
   bool valid = false;
   /// p0 - p_bar: [x_m, y_m, heading_rad, b_m] (b = c * clock error).
+  Eigen::Vector4d p0 = Eigen::Vector4d::Constant(kNoBound);  ///< [x_m, y_m, heading_rad, b_m]
   Eigen::Vector4d bias = Eigen::Vector4d::Constant(kNoBound);
   Eigen::Matrix4d mcrb = Eigen::Matrix4d::Constant(kNoBound);  ///< about p0
   Eigen::Matrix4d lb = Eigen::Matrix4d::Constant(kNoBound);    ///< about p_bar
@@ -42,6 +45,20 @@ struct PoseMisspecifiedBound {
 /// receive-window start on the receiver clock (the pseudo ToA is window start + delay).
 PoseMisspecifiedBound poseMisspecifiedBound(
     const std::array<ArrayMisspecifiedBound, radio::kNumEgoArrays>& channels,
+    const std::array<double, radio::kNumEgoArrays>& window_start_rx_s,
+    const channel::PathSet& paths, const Eigen::Vector2d& center_m, double heading_rad,
+    double clock_error_s, const radio::BsArray& bs, const radio::EgoArrayLayout& layout);
+
+/// Per array, per pseudo-true path (index of ArrayMisspecifiedBound::pseudo_true) the channel
+/// parameters observed in its place (an estimate assigned to it); none: not observed.
+using AlternativePaths = std::array<std::vector<std::optional<LocalPath>>, radio::kNumEgoArrays>;
+
+/// The pose [x_m, y_m, heading_rad, b_m] that the same two-step fit (the same paths, the same
+/// W) maps other channel parameters to, e.g. F-MOMP's on mu_bar or on the noisy measurements:
+/// the error budget's stages. None when nothing is observed or T^T W T is singular.
+std::optional<Eigen::Vector4d> mappedPose(
+    const std::array<ArrayMisspecifiedBound, radio::kNumEgoArrays>& channels,
+    const AlternativePaths& alternatives,
     const std::array<double, radio::kNumEgoArrays>& window_start_rx_s,
     const channel::PathSet& paths, const Eigen::Vector2d& center_m, double heading_rad,
     double clock_error_s, const radio::BsArray& bs, const radio::EgoArrayLayout& layout);

@@ -313,6 +313,9 @@ ConfigSchema makeConfigSchema(CosimConfig* c) {
 
   s.addBool("metrics.crlb", &c->metrics.crlb,
             "per-step Cramer-Rao bound of the channel parameters and the pose (docs/crlb.md)");
+  s.addInt("metrics.mcrb_every_steps", &c->metrics.mcrb_every_steps,
+           "misspecified bound and error budget every N steps, GOSPA every step (0: none)",
+           R{0, 1000000});
   return s;
 }
 

@@ -45,6 +45,10 @@ struct MetricsOptions {
   /// The per-step Cramer-Rao bound of the channel parameters and the pose (docs/crlb.md), in
   /// tracking.csv, records.h5 and summary.json (needs the tracker's measurements).
   bool crlb = true;
+  /// The misspecified bound (channel and pose), the error budget (mcrb.csv, summary.json's
+  /// mcrb and error_budget) every this many steps, and the per-step GOSPA channel metric
+  /// (channel_gospa); 0: none (docs/crlb.md, "Misspecified bound"). Needs the tracker.
+  int mcrb_every_steps = 10;
 };
 
 struct CosimConfig {

@@ -33,6 +33,13 @@ TrackingRun::TrackingRun(const CosimConfig& config, std::unique_ptr<channel::Pat
     tracking_.emplace(record_dir / "tracking.csv");
     tracking_->write(trackingCsvHeader(config.metrics.crlb, config.tracker.fused));
     if (config.metrics.crlb) crlb_.emplace(config.radio, bs, config.ego_arrays);
+    if (config.metrics.mcrb_every_steps > 0) {
+      MisspecifiedMetricsOptions o;
+      o.every_steps = config.metrics.mcrb_every_steps;
+      mcrb_.emplace(config.radio, bs, config.ego_arrays,
+                    receiver_->channelTracker().tracker(0).fmomp().options(), o,
+                    record_dir / "mcrb.csv");
+    }
   }
   CosimConfig copy = config;
   record_.config_ini = makeConfigSchema(&copy).effectiveIni();
@@ -158,6 +165,12 @@ void TrackingRun::step(const channel::TrafficSnapshot& snapshot) {
   road_heading_error_deg_.push_back(heading_error_deg(kRoadDirectionRad));
   if (r.ekf_valid) ekf_heading_error_deg_.push_back(heading_error_deg(r.ekf_heading_rad));
   if (r.fused_valid) fused_heading_error_deg_.push_back(heading_error_deg(r.fused_heading_rad));
+  if (mcrb_)
+    mcrb_->add(snapshot.step, channel_.measurements(), channel_.truePaths(),
+               snapshot.ego.center_world_m, snapshot.ego.heading_rad, clock_error_s,
+               receiver_->channelTracker(), r,
+               crlb_ ? record_.steps.back().crlb.pose.position_m
+                     : std::numeric_limits<double>::quiet_NaN());
   tracking_->write(trackingCsvRow(snapshot.step, r, truth, clock_error_s,
                                   crlb_ ? &record_.steps.back().crlb : nullptr,
                                   config_.tracker.fused));
@@ -167,6 +180,7 @@ void TrackingRun::step(const channel::TrafficSnapshot& snapshot) {
 void TrackingRun::finish(nlohmann::ordered_json* summary, const std::string& end) {
   channel_recorder_.close();
   if (tracking_) tracking_->close();
+  if (mcrb_) mcrb_->close();
   record_.end = end;
   TrajectoryFileWriter records(record_dir_ / "records.h5", record_.config_ini);
   records.write(record_);
@@ -236,6 +250,7 @@ void TrackingRun::finish(nlohmann::ordered_json* summary, const std::string& end
     for (int a = 0; a < radio::kNumEgoArrays; ++a)
       av["fmomp"][kNames[a]] = fmomp_detected_steps_[static_cast<std::size_t>(a)] / n;
     if (crlb_) crlb_metrics_.addTo(summary);
+    if (mcrb_) mcrb_->addTo(summary);
   }
   nlohmann::ordered_json& t = (*summary)["timing_ms_per_step"];
   t["raytrace"] = raytrace_ms_ / n;
@@ -246,6 +261,7 @@ void TrackingRun::finish(nlohmann::ordered_json* summary, const std::string& end
     if (config_.tracker.vochat_model.size() + config_.tracker.vpchat_model.size() > 0)
       t["nets"] = nets_ms_ / n;
     if (crlb_) t["crlb"] = crlb_metrics_.msPerStep();
+    if (mcrb_) t["mcrb"] = mcrb_->msPerStep();
   }
 }
 

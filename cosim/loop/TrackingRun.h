@@ -16,6 +16,7 @@
 #include "cosim/loop/ChannelErrors.h"
 #include "cosim/loop/ChannelStage.h"
 #include "cosim/loop/CrlbMetrics.h"
+#include "cosim/loop/MisspecifiedMetrics.h"
 #include "cosim/loop/OdometrySynthesizer.h"
 #include "cosim/loop/ReceiverLoop.h"
 #include "cosim/records/OutputFile.h"
@@ -61,6 +62,7 @@ class TrackingRun {
   ChannelErrors channel_errors_;
   std::optional<bounds::StepBoundCalculator> crlb_;  ///< metrics.crlb with the tracker
   CrlbMetrics crlb_metrics_;
+  std::optional<MisspecifiedMetrics> mcrb_;  ///< metrics.mcrb_every_steps > 0 with the tracker
   std::optional<OutputFile> tracking_;  ///< tracking.csv, when the tracker runs
   std::vector<ChannelStepStats> stats_;
   std::vector<double> best_snr_db_;
