@@ -140,6 +140,12 @@ void AssumedChannelModel::evaluate(const std::vector<LocalPath>& paths,
   }
 }
 
+void AssumedChannelModel::setGains(const std::vector<std::complex<double>>& gains) {
+  if (gains.size() != paths_.size())
+    throw std::invalid_argument("AssumedChannelModel::setGains: one gain per path");
+  for (std::size_t k = 0; k < gains.size(); ++k) paths_[k].gain = gains[k];
+}
+
 Eigen::MatrixXcd AssumedChannelModel::mean() const {
   Eigen::MatrixXcd out = Eigen::MatrixXcd::Zero(ns_, static_cast<Eigen::Index>(num_pairs_) * nq_);
   for (std::size_t k = 0; k < paths_.size(); ++k) {

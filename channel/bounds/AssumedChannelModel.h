@@ -32,6 +32,9 @@ class AssumedChannelModel {
   void evaluate(const std::vector<LocalPath>& paths, const radio::ArrayMeasurements& m,
                 const radio::Measurements& all);
 
+  /// Replaces the gains of the evaluated paths (the factors do not depend on them).
+  void setGains(const std::vector<std::complex<double>>& gains);
+
   int numPaths() const { return static_cast<int>(paths_.size()); }
   const std::vector<LocalPath>& paths() const { return paths_; }
 

@@ -66,9 +66,10 @@ double PseudoTrueSolver::solveGains(const Eigen::MatrixXcd& target, std::vector<
   const Eigen::VectorXcd proj = model_.basisProjection(target);
   // Complete orthogonal decomposition: paths that coincide make B^H B singular.
   const Eigen::VectorXcd c = g.completeOrthogonalDecomposition().solve(proj);
+  std::vector<std::complex<double>> gains(paths->size());
   for (std::size_t k = 0; k < paths->size(); ++k)
-    (*paths)[k].gain = c[static_cast<Eigen::Index>(k)] / all.sqrt_tx_power;
-  model_.evaluate(*paths, m, all);
+    gains[k] = (*paths)[k].gain = c[static_cast<Eigen::Index>(k)] / all.sqrt_tx_power;
+  model_.setGains(gains);  // the factors stay: they do not depend on the gains
   return (target - model_.mean()).squaredNorm();
 }
 
@@ -85,8 +86,10 @@ PseudoTrueFit PseudoTrueSolver::fit(const Eigen::MatrixXcd& target, std::vector<
   out.cost = solveGains(target, &out.paths, m, all);
   const double scale = 2.0 / all.noise_variance_w;
   double lambda = options_.initial_damping;
+  // solveGains leaves the model evaluated at its paths; a rejected trial leaves it elsewhere.
+  bool evaluated = true;
   for (out.iterations = 0; out.iterations < options_.max_iterations; ++out.iterations) {
-    model_.evaluate(out.paths, m, all);
+    if (!evaluated) model_.evaluate(out.paths, m, all);
     const Eigen::VectorXd g = scale * model_.gradient(target - model_.mean());
     const Eigen::MatrixXd j = fisher_.fullInformation(out.paths, m, all);
     // Unit-diagonal scaling (seconds, radians and gains mix).
@@ -95,6 +98,7 @@ PseudoTrueFit PseudoTrueSolver::fit(const Eigen::MatrixXcd& target, std::vector<
     const Eigen::VectorXd gs = s.asDiagonal() * g;
     bool kept = false;
     double new_cost = out.cost;
+    evaluated = false;
     while (lambda < 1e12) {
       Eigen::MatrixXd damped = js;
       damped.diagonal().array() += lambda;
@@ -106,6 +110,7 @@ PseudoTrueFit PseudoTrueSolver::fit(const Eigen::MatrixXcd& target, std::vector<
         out.paths = std::move(trial);
         lambda = std::max(lambda / 4.0, 1e-12);
         kept = true;
+        evaluated = true;
         break;
       }
       lambda *= 8.0;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <stdexcept>
 
@@ -50,7 +51,7 @@ bounds::PathPoint pointOf(const bounds::LocalPath& p) {
 /// GOSPA cut-off); none where no estimate stands for a pseudo-true path.
 std::vector<std::optional<bounds::LocalPath>> assignTo(
     const std::vector<bounds::LocalPath>& pseudo_true, const tracker::ArrayChannelEstimate& e,
-    const GospaOptions& o) {
+    const GospaOptions& o, double gate) {
   std::vector<bounds::LocalPath> est;
   for (const tracker::PathEstimate& p : e.paths)
     if (p.detected) est.push_back(localOf(p));
@@ -62,11 +63,17 @@ std::vector<std::optional<bounds::LocalPath>> assignTo(
     for (std::size_t j = 0; j < est.size(); ++j)
       d(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)) =
           bounds::pathDistance(pointOf(pseudo_true[i]), pointOf(est[j]), o.distance);
-  const std::vector<int> a = bounds::optimalAssignment(d.cwiseMin(o.cutoff));
+  const std::vector<int> a = bounds::optimalAssignment(d.cwiseMin(gate));
   for (std::size_t i = 0; i < pseudo_true.size(); ++i) {
     const int j = a[i];
-    if (j >= 0 && d(static_cast<Eigen::Index>(i), j) < o.cutoff)
-      out[i] = est[static_cast<std::size_t>(j)];
+    if (j >= 0 && d(static_cast<Eigen::Index>(i), j) < gate) {
+      // F-MOMP's AoA lies in the front half-plane; put it on the pseudo-true path's side.
+      bounds::LocalPath p = est[static_cast<std::size_t>(j)];
+      if (std::abs(radio::wrapToPi(pseudo_true[i].aoa_local.az_rad)) > kPi / 2 &&
+          std::abs(radio::wrapToPi(p.aoa_local.az_rad)) <= kPi / 2)
+        p.aoa_local.az_rad = radio::wrapToPi(kPi - p.aoa_local.az_rad);
+      out[i] = p;
+    }
   }
   return out;
 }
@@ -90,6 +97,10 @@ std::string number(double x) {
 bool MisspecifiedMetricsOptions::IsValid(std::string* why) const {
   if (every_steps < 1) {
     if (why) *why = "every_steps must be >= 1";
+    return false;
+  }
+  if (!(budget_gate > 0.0)) {
+    if (why) *why = "budget_gate must be > 0";
     return false;
   }
   if (!(strong_path_range_db > 0.0)) {
@@ -219,8 +230,8 @@ void MisspecifiedMetrics::add(std::int64_t step, const radio::Measurements& meas
       }
       ch[ai] = calc_.compute(truth[ai], starts, m, measurements);
       if (!ch[ai].valid) continue;
-      clean_alt[ai] = assignTo(ch[ai].pseudo_true, clean, options_.gospa);
-      noisy_alt[ai] = assignTo(ch[ai].pseudo_true, raw, options_.gospa);
+      clean_alt[ai] = assignTo(ch[ai].pseudo_true, clean, options_.gospa, options_.budget_gate);
+      noisy_alt[ai] = assignTo(ch[ai].pseudo_true, raw, options_.gospa, options_.budget_gate);
       // The reference path: the LOS, else the strongest true path.
       int ref = -1;
       for (std::size_t k = 0; k < paths[ai].size(); ++k) {
@@ -260,15 +271,33 @@ void MisspecifiedMetrics::add(std::int64_t step, const radio::Measurements& meas
     }
     const bounds::PoseMisspecifiedBound pose = bounds::poseMisspecifiedBound(
         ch, window, paths, center_m, heading_rad, clock_error_s, bs_, layout_);
-    const std::optional<Eigen::Vector4d> p_clean = bounds::mappedPose(
-        ch, clean_alt, window, paths, center_m, heading_rad, clock_error_s, bs_, layout_);
-    const std::optional<Eigen::Vector4d> p_noisy = bounds::mappedPose(
-        ch, noisy_alt, window, paths, center_m, heading_rad, clock_error_s, bs_, layout_);
-    if (pose.valid && p_clean && p_noisy) {
+    // The budget's stages through the same fit on the same paths: those that both F-MOMP runs
+    // observed (a stage on other paths would differ by the path set, not by the stage).
+    bounds::AlternativePaths model_alt;
+    for (std::size_t a = 0; a < radio::kNumEgoArrays; ++a) {
+      model_alt[a].resize(ch[a].pseudo_true.size());
+      for (std::size_t k = 0; k < ch[a].pseudo_true.size(); ++k) {
+        if (k < clean_alt[a].size() && k < noisy_alt[a].size() && clean_alt[a][k] &&
+            noisy_alt[a][k]) {
+          model_alt[a][k] = ch[a].pseudo_true[k];
+        } else {
+          if (k < clean_alt[a].size()) clean_alt[a][k].reset();
+          if (k < noisy_alt[a].size()) noisy_alt[a][k].reset();
+        }
+      }
+    }
+    const auto mapped = [&](const bounds::AlternativePaths& alt) {
+      return bounds::mappedPose(ch, alt, window, paths, center_m, heading_rad, clock_error_s, bs_,
+                                layout_);
+    };
+    const std::optional<Eigen::Vector4d> p_model = mapped(model_alt);
+    const std::optional<Eigen::Vector4d> p_clean = mapped(clean_alt);
+    const std::optional<Eigen::Vector4d> p_noisy = mapped(noisy_alt);
+    if (pose.valid && p_model && p_clean && p_noisy) {
       lb = pose.lb_position_m;
       mcrb = pose.mcrb_position_m;
-      model = pose.bias_position_m;
-      grid = (p_clean->head<2>() - pose.p0.head<2>()).norm();
+      model = (p_model->head<2>() - center_m).norm();
+      grid = (p_clean->head<2>() - p_model->head<2>()).norm();
       noise = (p_noisy->head<2>() - p_clean->head<2>()).norm();
       const std::array<std::pair<bool, Eigen::Vector2d>, kEstimators> e{
           {{r.wls_ok, r.wls_m},
@@ -283,7 +312,8 @@ void MisspecifiedMetrics::add(std::int64_t step, const radio::Measurements& meas
         est_loc[static_cast<std::size_t>(i)] =
             (e[static_cast<std::size_t>(i)].second - p_noisy->head<2>()).norm();
       }
-      budgets_.push_back(Budget{lb, mcrb, crlb_position_m, model, grid, noise, est_err, est_loc});
+      budgets_.push_back(Budget{lb, mcrb, crlb_position_m, pose.bias_position_m, model, grid, noise,
+                                est_err, est_loc});
     } else {
       ++invalid_;
     }
@@ -313,12 +343,13 @@ void MisspecifiedMetrics::addTo(nlohmann::ordered_json* summary) const {
   };
   ordered_json& m = (*summary)["mcrb"];
   m["every_steps"] = options_.every_steps;
+  m["budget_gate_cells"] = options_.budget_gate;
   m["computed_steps"] = computed_;
   m["bounded_steps"] = static_cast<int>(budgets_.size());
   m["unbounded_steps"] = invalid_;
   m["position_lb_m"] = percentileSummary(column(&Budget::lb_m));
   m["position_mcrb_m"] = percentileSummary(column(&Budget::mcrb_m));
-  m["position_model_limit_m"] = percentileSummary(column(&Budget::model_m));
+  m["position_model_limit_m"] = percentileSummary(column(&Budget::bias_m));
   m["position_crlb_m"] = percentileSummary(column(&Budget::crlb_m));
   std::vector<double> lb_delay, lb_aoa;
   for (const ChannelBudget& c : channel_budgets_) {

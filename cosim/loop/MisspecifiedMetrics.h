@@ -40,6 +40,9 @@ struct MisspecifiedMetricsOptions {
   /// True paths within this of the array's strongest (|alpha|^2) count as strong: GOSPA's
   /// truth set, dB, > 0.
   double strong_path_range_db = 20.0;
+  /// An F-MOMP estimate stands for a pseudo-true path (the budget's stages) when the one-to-one
+  /// assignment pairs them within this normalised distance (resolution cells), > 0.
+  double budget_gate = 1.0;
   bool IsValid(std::string* why) const;
 };
 
@@ -62,8 +65,9 @@ class MisspecifiedMetrics {
   void close() { csv_.close(); }
 
  private:
-  struct Budget {  ///< one computed step
-    double lb_m, mcrb_m, crlb_m, model_m, grid_m, noise_m;
+  struct Budget {                         ///< one computed step
+    double lb_m, mcrb_m, crlb_m, bias_m;  ///< the LB's parts on all of its paths
+    double model_m, grid_m, noise_m;      ///< the budget's stages on the paths both runs saw
     std::array<double, 5> estimator_m, localisation_m;  ///< wls, ekf, ukf, vpchat, fused
   };
   struct ChannelBudget {  ///< one array's reference path on a computed step
