@@ -63,7 +63,7 @@ class TrackingRun {
   std::optional<bounds::StepBoundCalculator> crlb_;  ///< metrics.crlb with the tracker
   CrlbMetrics crlb_metrics_;
   std::optional<MisspecifiedMetrics> mcrb_;  ///< metrics.mcrb_every_steps > 0 with the tracker
-  std::optional<OutputFile> tracking_;  ///< tracking.csv, when the tracker runs
+  std::optional<OutputFile> tracking_;       ///< tracking.csv, when the tracker runs
   std::vector<ChannelStepStats> stats_;
   std::vector<double> best_snr_db_;
   std::vector<double> wls_error_m_, ekf_error_m_, ukf_error_m_, vpchat_error_m_, fused_error_m_;
