@@ -23,6 +23,8 @@
 #include "cosim/config/CosimConfig.h"
 #include "cosim/config/ResourcePaths.h"
 #include "cosim/jobs/Interrupt.h"
+#include "cosim/records/OutputCommit.h"
+#include "cosim/records/Provenance.h"
 
 namespace po = boost::program_options;
 using namespace canyon::cosim;
@@ -48,7 +50,8 @@ const char* kUsage =
     "  evaluate-nets  the trained nets on a dataset's test trajectories vs WLS / EKF / UKF\n"
     "  calibrate-driver  fit the driver model's noise to recorded trajectories\n"
     "\n"
-    "`cosim <command> --help` lists the command's options.\n";
+    "`cosim <command> --help` lists the command's options; `cosim --version` the build's\n"
+    "version, source commit, build type, compiler and instruction set.\n";
 
 struct CommonArgs {
   std::string config;
@@ -335,6 +338,10 @@ int main(int argc, char** argv) {
     return argc < 2 ? kExitUsage : 0;
   }
   const std::string command = argv[1];
+  if (command == "--version" || command == "version") {
+    std::cout << versionText();
+    return 0;
+  }
   try {
     if (command == "run") return runCmd(argc - 1, argv + 1);
     if (command == "trace") return traceCmd(argc - 1, argv + 1);
@@ -352,6 +359,10 @@ int main(int argc, char** argv) {
   } catch (const Interrupted& e) {
     std::cerr << "cosim " << command << ": " << e.what() << "; no result was committed\n";
     return 128 + e.signalNumber();
+  } catch (const OutputConflict& e) {
+    // Lost a race for the output name: nothing was replaced, the result is kept elsewhere.
+    std::cerr << "cosim " << command << ": error: " << e.what() << "\n";
+    return kExitOutputConflict;
   } catch (const ConfigError& e) {
     std::cerr << "cosim " << command << ": configuration error: " << e.what() << "\n";
     return kExitUsage;

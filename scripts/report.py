@@ -99,6 +99,28 @@ def load_jobs(root):
     return sweep.get("axes", []), sweep.get("jobs", [])
 
 
+def provenance_lines(jobs):
+    """One line per distinct build among the jobs' summary.json "provenance" (cosim --version)."""
+    builds = {}
+    for j in jobs:
+        p = (j.get("summary") or {}).get("provenance")
+        key = json.dumps({k: v for k, v in p.items() if k != "cpu_supports"}, sort_keys=True) \
+            if p else ""
+        builds.setdefault(key, (p, []))[1].append(j["id"])
+    lines = []
+    for key, (p, ids) in builds.items():
+        who = f"{len(ids)} job(s)" if len(jobs) > 1 else "this run"
+        if not p:
+            lines.append(f"{who}: no provenance (written before cosim recorded it)")
+            continue
+        dirty = {"yes": ", UNCOMMITTED CHANGES", "unknown": ", no git"}.get(
+            p.get("source_dirty"), "")
+        lines.append(f"{who}: cosim {p.get('version')} {p.get('git_describe')} "
+                     f"(commit {p.get('git_commit')}{dirty}), {p.get('build_type')}, "
+                     f"{p.get('compiler')}, compiled for {p.get('instruction_set')}")
+    return lines
+
+
 def read_csv(path):
     try:
         with open(path, newline="") as f:
@@ -487,6 +509,12 @@ def main():
     md = [f"# Report: {os.path.basename(root)}\n"]
     md.append(f"Written by `cosim report` (scripts/report.py). Per-step errors from "
               f"{', '.join(sorted({s['source'] for s in steps.values()})) or 'no records'}.\n")
+    prov = provenance_lines(finished or jobs)
+    md.append("\nProvenance (the build that wrote the results, from summary.json):\n\n" +
+              "".join(f"- {line}\n" for line in prov))
+    if len(prov) > 1:
+        md.append("\nThe results come from more than one build.\n")
+    md.append("\n")
     counts = {}
     for j in jobs:
         counts[j.get("status", "?")] = counts.get(j.get("status", "?"), 0) + 1
@@ -594,6 +622,8 @@ def main():
     with open(tmp, "w") as f:
         f.write("".join(md))
     os.replace(tmp, os.path.join(root, "report.md"))
+    for line in prov:
+        print(f"cosim report: provenance: {line}")
     print(f"cosim report: {os.path.join(root, 'report.md')} ({len(plots)} plots in "
           f"{final_dir})")
 

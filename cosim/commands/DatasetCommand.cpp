@@ -19,6 +19,8 @@
 #include "cosim/config/ValueList.h"
 #include "cosim/jobs/Interrupt.h"
 #include "cosim/jobs/JobRunner.h"
+#include "cosim/records/OutputCommit.h"
+#include "cosim/records/OutputFile.h"
 #include "cosim/records/TrajectoryFile.h"
 #include "cosim/sumo/CoSimulation.h"
 #include "cosim/sumo/NetFile.h"
@@ -250,7 +252,9 @@ DatasetPlan planDataset(const DatasetRequest& request) {
 
 void runDataset(const DatasetRequest& request) {
   const DatasetPlan plan = planDataset(request);
-  const fs::path out = fs::absolute(request.out_file);
+  const fs::path out = fs::absolute(request.out_file).lexically_normal();
+  // The commit replaces only what is there now (and that only with --overwrite).
+  const OutputSnapshot before = OutputSnapshot::of(out);
   const fs::path work = out.string() + ".partial.d";
   const std::string config_file = fs::absolute(request.config_file).string();
   std::error_code ec;
@@ -313,7 +317,8 @@ void runDataset(const DatasetRequest& request) {
                              out.string() + " not written" + keep_note);
   }
 
-  TrajectoryFileWriter writer(out, plan.effective_ini + datasetComment(request, plan));
+  const fs::path staged = stagingPathOf(out);
+  TrajectoryFileWriter writer(staged, plan.effective_ini + datasetComment(request, plan));
   for (std::size_t i = 0; i < plan.trajectories.size(); ++i) {
     const DatasetTrajectory& t = plan.trajectories[i];
     const fs::path records = jobs[i].result_dir / "records.h5";
@@ -345,7 +350,19 @@ void runDataset(const DatasetRequest& request) {
                       ? "(reused)"
                       : (std::to_string(std::lround(outcomes[i].seconds)) + " s").c_str());
   }
-  writer.close();
+  try {
+    writer.close();
+  } catch (const WriteError& e) {
+    throw WriteError(out, e.reason());  // name the file the user asked for
+  }
+  try {
+    commitOutput(staged, out, before, request.overwrite);
+  } catch (const OutputConflict&) {
+    throw;  // the trajectories stay in `work` too
+  } catch (...) {
+    fs::remove(staged, ec);
+    throw;
+  }
   fs::remove_all(work, ec);
   if (!request.quiet) std::printf("cosim dataset: wrote %s\n", out.c_str());
 }

@@ -19,6 +19,7 @@
 #include "cosim/commands/NetsDataset.h"
 #include "cosim/loop/RecordReplay.h"
 #include "cosim/records/OutputFile.h"
+#include "cosim/records/Provenance.h"
 #include "cosim/records/RunDirectory.h"
 #include "cosim/records/SummaryFile.h"
 #include "tracker/common/Statistics.h"
@@ -144,9 +145,14 @@ void runEvaluateNets(const EvaluateRequest& r, std::ostream& progress) {
   if (!csv) throw std::runtime_error("cannot write " + out.file("steps.csv").string());
 
   nlohmann::ordered_json summary;
+  summary["provenance"] = provenanceJson();
   summary["data"] = r.data_file;
   summary["vochat_model"] = r.vo_model;
   summary["vpchat_model"] = r.vp_model;
+  // The builds that trained the models ("" for a model saved before models carried it).
+  summary["vochat_model_provenance"] = tracker::nets::readModelProvenance(r.vo_model);
+  if (!r.vp_model.empty())
+    summary["vpchat_model_provenance"] = tracker::nets::readModelProvenance(r.vp_model);
   if (chat.hasPositionNet()) summary["vpchat_fix"] = tracker::nets::toString(chat.positionFix());
   summary["split"] = r.split;
   summary["trajectories"] = static_cast<int>(records.size());

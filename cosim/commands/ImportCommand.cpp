@@ -10,6 +10,7 @@
 #include "cosim/jobs/Interrupt.h"
 #include "cosim/jobs/ProgressLine.h"
 #include "cosim/loop/TrackingRun.h"
+#include "cosim/records/Provenance.h"
 #include "cosim/records/Recorder.h"
 #include "cosim/records/RunDirectory.h"
 #include "cosim/records/SummaryFile.h"
@@ -66,6 +67,7 @@ void runImport(const CosimConfig& requested, const ImportRequest& request, const
   recorder.close();
 
   nlohmann::ordered_json summary;
+  summary["provenance"] = provenanceJson();
   summary["steps"] = n;
   summary["source"] = request.format + ":" + request.dir;
   tracking.finish(&summary);

@@ -14,6 +14,7 @@
 #include "cosim/jobs/ProgressLine.h"
 #include "cosim/loop/TrackingRun.h"
 #include "cosim/records/OrderedJsonFile.h"
+#include "cosim/records/Provenance.h"
 #include "cosim/records/Recorder.h"
 #include "cosim/records/RunDirectory.h"
 #include "cosim/records/SummaryFile.h"
@@ -162,6 +163,7 @@ RunResult runScenario(const CosimConfig& config, const std::string& effective_in
   result.ok = sim.end() == RunEnd::kCompleted || sim.end() == RunEnd::kEgoArrived;
 
   nlohmann::ordered_json summary;
+  summary["provenance"] = provenanceJson();
   summary["steps"] = steps;
   summary["end"] = result.end;
   if (!result.end_message.empty()) summary["end_message"] = result.end_message;

@@ -22,6 +22,7 @@
 #include "cosim/config/ValueList.h"
 #include "cosim/jobs/Interrupt.h"
 #include "cosim/records/OrderedJsonFile.h"
+#include "cosim/records/OutputCommit.h"
 #include "cosim/records/RunDirectory.h"
 
 namespace canyon::cosim {
@@ -236,7 +237,19 @@ int runSweep(const SweepRequest& request) {
 
   fs::create_directories(dir / "jobs", ec);
   if (ec) throw std::runtime_error(dir.string() + ": cannot create: " + ec.message());
-  if (!fs::exists(base_ini)) writeFileAtomically(base_ini, effective);
+  // base.ini appears once (no-replace): a second sweep started at the same time into DIR with
+  // another configuration is refused instead of replacing the first's.
+  if (!fs::exists(base_ini)) {
+    const fs::path staged = temporaryPathOf(base_ini);
+    writeFileAtomically(staged, effective);
+    if (!renameNoReplace(staged, base_ini, ec)) {
+      fs::remove(staged, ec);
+      if (readText(base_ini) != effective)
+        throw ConfigError(base_ini.string() +
+                          ": another sweep into this directory started at the same time with "
+                          "another configuration; use another --out");
+    }
+  }
   const std::string list_text = jsonFileText(jobListJson(dir, base_ini, axes, planned));
   writeFileAtomically(dir / "jobs.json", list_text);
 

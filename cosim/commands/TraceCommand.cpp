@@ -96,6 +96,8 @@ void runTrace(const CosimConfig& config, const std::string& effective_ini,
       !request.overwrite)
     throw ConfigError("--plot " + request.plot_file +
                       ": exists; pass --overwrite to replace it, or choose another file");
+  const OutputSnapshot plot_before =
+      request.plot_file.empty() ? OutputSnapshot{} : OutputSnapshot::of(request.plot_file);
   const std::string scene_file =
       request.scene_file.empty() ? config.scenario.buildings_file : request.scene_file;
   channel::Scene scene = channel::loadScene(scene_file);
@@ -136,6 +138,8 @@ void runTrace(const CosimConfig& config, const std::string& effective_ini,
     TracePlotOptions plot_options;
     plot_options.script_path = scriptPath("plot_trace.py").string();
     plot_options.python = pythonInterpreter();
+    plot_options.before = plot_before;
+    plot_options.overwrite = request.overwrite;
     std::string error;
     if (!writeTracePlot(input, request.plot_file, plot_options, &error))
       throw std::runtime_error("--plot " + request.plot_file + ": " + error);

@@ -18,7 +18,9 @@
 #include "cosim/config/CosimConfig.h"
 #include "cosim/jobs/PythonScript.h"
 #include "cosim/loop/RecordReplay.h"
+#include "cosim/records/OutputCommit.h"
 #include "cosim/records/OutputFile.h"
+#include "cosim/records/Provenance.h"
 #include "tracker/common/Stopwatch.h"
 
 namespace canyon::cosim {
@@ -36,11 +38,34 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kDeg = kPi / 180.0;
 
+/// The files `cosim train` writes: the model, its loss table and plot. Each is staged beside its
+/// target and committed at the end without replacing anything but what was there at the start
+/// (and that only with --overwrite; commitOutput).
+struct TrainOutputs {
+  fs::path model, loss_csv, loss_png;
+  OutputSnapshot model_before, loss_csv_before, loss_png_before;
+
+  explicit TrainOutputs(const std::string& out_model)
+      : model(fs::absolute(out_model).lexically_normal()),
+        loss_csv(model.string() + ".loss.csv"),
+        loss_png(model.string() + ".loss.png"),
+        model_before(OutputSnapshot::of(model)),
+        loss_csv_before(OutputSnapshot::of(loss_csv)),
+        loss_png_before(OutputSnapshot::of(loss_png)) {}
+};
+
 void prepareOutput(const std::string& out_model, bool overwrite) {
   if (out_model.empty()) throw std::invalid_argument("--out MODEL is required");
   if (fs::exists(out_model) && !overwrite)
     throw ConfigError("--out " + out_model +
                       ": exists; pass --overwrite to replace the model, or choose another file");
+  if (fs::is_directory(out_model))
+    throw ConfigError("--out " + out_model + ": is a directory, expected a model file");
+  for (const char* suffix : {".loss.csv", ".loss.png"})
+    if (fs::exists(out_model + suffix) && !overwrite)
+      throw ConfigError("--out " + out_model + ": " + out_model + suffix +
+                        " exists (of an earlier model); pass --overwrite to replace it, or "
+                        "choose another file");
   const fs::path parent = fs::absolute(out_model).parent_path();
   std::error_code ec;
   fs::create_directories(parent, ec);
@@ -154,32 +179,59 @@ std::vector<std::vector<ReplayStep>> replayAll(const std::vector<TrajectoryRecor
   return out;
 }
 
-// A copy of a net through a temporary file next to the output.
+// A copy of a net through a temporary file of this process next to the output.
 template <class Net>
 Net copyOf(const Net& net, const std::string& out_model) {
-  const std::string tmp = out_model + ".round.tmp";
+  const std::string tmp = stagingPathOf(fs::absolute(out_model)).string() + ".round";
   net.save(tmp);
   Net copy = Net::load(tmp);
   fs::remove(tmp);
   return copy;
 }
 
-void finishTraining(const TrainRequest& r, const std::vector<LossRow>& rows, double total_s,
-                    std::ostream& progress) {
-  writeFileAtomically(r.out_model + ".loss.csv", lossCsv(rows));
+/// Commits the staged model and loss table (and plot); when another process's model appeared
+/// at the target meanwhile, this one's files are kept under the conflict name, and
+/// OutputConflict says where.
+void finishTraining(const TrainRequest& r, const TrainOutputs& out,
+                    const std::vector<LossRow>& rows, double total_s, std::ostream& progress) {
+  const fs::path staged_model = stagingPathOf(out.model);
+  const fs::path staged_csv = stagingPathOf(out.loss_csv);
+  const fs::path staged_png = stagingPathOf(out.loss_png);
+  std::error_code ec;
+  try {
+    writeFileAtomically(staged_csv, lossCsv(rows));
+    if (r.plot) {
+      const int rc = runPythonScript("plot_loss.py", {staged_csv.string(), staged_png.string()});
+      if (rc != 0) {
+        fs::remove(staged_png, ec);
+        std::cerr << "cosim train: warning: plot_loss.py failed (exit " << rc << "); "
+                  << out.loss_png.string() << " not written\n";
+      }
+    }
+    try {
+      commitOutput(staged_model, out.model, out.model_before, r.overwrite);
+    } catch (const OutputConflict& conflict) {
+      // The loss table and plot follow the model to its kept name.
+      if (!conflict.kept().empty()) {
+        renameNoReplace(staged_csv, conflict.kept().string() + ".loss.csv", ec);
+        if (fs::exists(staged_png))
+          renameNoReplace(staged_png, conflict.kept().string() + ".loss.png", ec);
+      }
+      throw;
+    }
+    commitOutput(staged_csv, out.loss_csv, out.loss_csv_before, r.overwrite);
+    if (fs::exists(staged_png))
+      commitOutput(staged_png, out.loss_png, out.loss_png_before, r.overwrite);
+  } catch (...) {
+    for (const fs::path& p : {staged_model, staged_csv, staged_png}) fs::remove(p, ec);
+    throw;
+  }
   char line[256];
   std::snprintf(line, sizeof line, "%zu epochs in %.1f min (%.1f s per epoch); wrote %s\n",
                 rows.size(), total_s / 60.0,
                 rows.empty() ? 0.0 : total_s / static_cast<double>(rows.size()),
                 r.out_model.c_str());
   progress << line;
-  if (r.plot) {
-    const int rc =
-        runPythonScript("plot_loss.py", {r.out_model + ".loss.csv", r.out_model + ".loss.png"});
-    if (rc != 0)
-      std::cerr << "cosim train: warning: plot_loss.py failed (exit " << rc << "); " << r.out_model
-                << ".loss.png not written\n";
-  }
 }
 
 }  // namespace
@@ -213,7 +265,8 @@ void trainRounds(const TrainRequest& r, int epochs, const std::vector<Trajectory
                     .train(*net, more),
                 round, progress);
   }
-  net->save(r.out_model);
+  // Staged beside the target; finishTraining commits it.
+  net->save(stagingPathOf(fs::absolute(r.out_model).lexically_normal()).string(), provenanceLine());
 }
 
 void runTrain(const TrainRequest& r, std::ostream& progress) {
@@ -228,6 +281,7 @@ void runTrain(const TrainRequest& r, std::ostream& progress) {
   if (r.finetune_epochs < 1) throw std::invalid_argument("--finetune-epochs must be >= 1");
   if (r.threads < 1) throw std::invalid_argument("--threads must be >= 1");
   prepareOutput(r.out_model, r.overwrite);
+  const TrainOutputs outputs(r.out_model);
   // Fail on a wrong VO model before reading the dataset.
   std::optional<OrientationNet> vo;
   if (vp) vo = OrientationNet::load(r.vo_model);
@@ -294,7 +348,7 @@ void runTrain(const TrainRequest& r, std::ostream& progress) {
         },
         &rows, progress);
   }
-  finishTraining(r, rows, tracker::msSince(t0) / 1000.0, progress);
+  finishTraining(r, outputs, rows, tracker::msSince(t0) / 1000.0, progress);
 }
 
 // ---- command line -----------------------------------------------------------------------

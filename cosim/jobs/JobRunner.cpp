@@ -27,6 +27,7 @@ extern char** environ;
 #include "cosim/jobs/Interrupt.h"
 #include "cosim/jobs/ProgressLine.h"
 #include "cosim/jobs/Subprocess.h"
+#include "cosim/records/OutputCommit.h"
 #include "cosim/records/RunDirectory.h"
 
 namespace canyon::cosim {
@@ -246,6 +247,11 @@ std::vector<JobOutcome> runJobs(const std::vector<Job>& jobs, const JobRunnerOpt
       o.ok = false;
       o.message = "exited 0 but did not write " + job.result_dir.string();
     } else if (o.exit_code == 0) {
+      o.ok = true;
+    } else if (o.exit_code == kExitOutputConflict && !job.result_dir.empty() &&
+               isFinished(job.result_dir)) {
+      // Another worker of the same job (a second sweep into DIR) committed first: the job's
+      // result is there, and this worker's copy is kept under the name its log gives.
       o.ok = true;
     } else {
       o.ok = false;

@@ -67,7 +67,8 @@ void OutputFile::close() {
 }
 
 void writeFileAtomically(const std::filesystem::path& path, const std::string& text) {
-  const std::filesystem::path tmp = path.string() + ".tmp";
+  // This process's own temporary: two writers of one file never write into the same one.
+  const std::filesystem::path tmp = temporaryPathOf(path);
   std::error_code ec;
   try {
     OutputFile out(tmp);
@@ -83,6 +84,12 @@ void writeFileAtomically(const std::filesystem::path& path, const std::string& t
     std::filesystem::remove(tmp, ignored);
     throw WriteError(path, "cannot rename " + tmp.filename().string() + ": " + ec.message());
   }
+}
+
+std::filesystem::path temporaryPathOf(const std::filesystem::path& path) {
+  std::string name = path.string();
+  name.append(".tmp-").append(std::to_string(::getpid()));
+  return name;
 }
 
 WriteError::WriteError(const std::filesystem::path& path, std::string reason)

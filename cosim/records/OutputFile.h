@@ -48,8 +48,13 @@ class OutputFile {
   std::FILE* file_ = nullptr;
 };
 
-/// Writes `text` to `path` through a temporary file, fsync and a rename; throws naming `path`
-/// and the system's reason on any failure, leaving neither the file nor the temporary.
+/// Writes `text` to `path` through a temporary file (temporaryPathOf), fsync and a rename
+/// (which replaces `path`: for files of the command's own staging or its own bookkeeping);
+/// throws naming `path` and the system's reason on any failure, leaving neither the file nor
+/// the temporary.
 void writeFileAtomically(const std::filesystem::path& path, const std::string& text);
+
+/// `<path>.tmp-<pid>`: this process's temporary for `path`.
+std::filesystem::path temporaryPathOf(const std::filesystem::path& path);
 
 }  // namespace canyon::cosim

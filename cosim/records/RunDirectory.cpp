@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "cosim/config/ConfigSchema.h"
+#include "cosim/records/OutputCommit.h"
 
 namespace canyon::cosim {
 namespace fs = std::filesystem;
@@ -76,11 +77,10 @@ RunDirectory::RunDirectory(fs::path target, bool overwrite) {
                         kRunMarkerFile + "); nothing was touched: choose a new or empty directory");
     }
   }
+  overwrite_ = overwrite;
+  before_ = OutputSnapshot::of(target_);
   removeStaleStaging(target_);
-  // Appending piecewise sidesteps a GCC 12 -Wrestrict false positive on operator+.
-  std::string name(1, '.');
-  name.append(target_.filename().string()).append(".partial-").append(std::to_string(::getpid()));
-  staging_ = target_.parent_path() / name;
+  staging_ = stagingPathOf(target_);
   fs::remove_all(staging_, ec);
   fs::create_directories(staging_, ec);
   if (ec)
@@ -95,23 +95,15 @@ RunDirectory::~RunDirectory() {
 
 void RunDirectory::commit() {
   writeFileAtomically(staging_ / kRunMarkerFile, markerText(staging_));
+  // Replace only the cosim result seen at the start, and only while it still carries the
+  // marker; anything else at the target now belongs to someone else.
   std::error_code ec;
-  if (fs::exists(target_, ec) && !isEmptyDirectory(target_)) {
-    // Keep the old result until the new one is in place.
-    const fs::path old = staging_.string() + ".old";
-    fs::rename(target_, old, ec);
-    if (ec) throw std::runtime_error(target_.string() + ": cannot replace: " + ec.message());
-    fs::rename(staging_, target_, ec);
-    if (ec) {
-      std::error_code ignored;
-      fs::rename(old, target_, ignored);  // put the previous result back
-      throw std::runtime_error(target_.string() + ": cannot write: " + ec.message());
-    }
-    fs::remove_all(old, ec);
-  } else {
-    if (fs::exists(target_, ec)) fs::remove(target_, ec);  // an empty directory
-    fs::rename(staging_, target_, ec);
-    if (ec) throw std::runtime_error(target_.string() + ": cannot write: " + ec.message());
+  const bool replace = overwrite_ && fs::exists(target_ / kRunMarkerFile, ec);
+  try {
+    commitOutput(staging_, target_, before_, replace);
+  } catch (const OutputConflict&) {
+    committed_ = true;  // kept under the conflict name (or left staged): not ours to remove
+    throw;
   }
   committed_ = true;
 }

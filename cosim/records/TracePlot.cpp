@@ -186,15 +186,23 @@ bool writeTracePlot(const TracePlotInput& input, const std::string& png_path,
     return (*error = "trace plot: " + options.script_path + " failed: " + readTail(log, 2000),
             false);
 
-  // Into place atomically: copy next to the target, then rename.
-  const fs::path target = png_path;
-  const fs::path staging = target.string() + ".tmp";
+  // Into place atomically: copy next to the target, then a no-replace commit.
+  const fs::path target = fs::absolute(png_path).lexically_normal();
+  const fs::path staging = stagingPathOf(target);
   fs::copy_file(tmp_png, staging, fs::copy_options::overwrite_existing, ec);
-  if (!ec) fs::rename(staging, target, ec);
   if (ec) {
     std::error_code ignored;
     fs::remove(staging, ignored);
     return (*error = "trace plot: cannot write '" + png_path + "': " + ec.message(), false);
+  }
+  try {
+    commitOutput(staging, target, options.before, options.overwrite);
+  } catch (const OutputConflict&) {
+    throw;
+  } catch (const std::exception& e) {
+    std::error_code ignored;
+    fs::remove(staging, ignored);
+    return (*error = std::string("trace plot: ") + e.what(), false);
   }
   return true;
 }

@@ -1,7 +1,9 @@
 #pragma once
 
 #include <string>
+
 #include <vector>
+#include "cosim/records/OutputCommit.h"
 
 #include "channel/Path.h"
 #include "channel/TrafficSnapshot.h"
@@ -36,6 +38,10 @@ struct TracePlotOptions {
   std::string script_path;                  ///< scripts/plot_trace.py; required
   std::string python = "/usr/bin/python3";  ///< the command gives pythonInterpreter()
   bool keep_temp_dir = false;               ///< keep the side files (debugging)
+  /// What was at the PNG's path when the command started: replaced only when `overwrite`; any
+  /// other file there at the end is left alone (OutputConflict, commitOutput).
+  OutputSnapshot before;
+  bool overwrite = false;
 };
 
 /// Writes `png_path`. Returns false and says why when python3 or matplotlib is missing, the

@@ -19,6 +19,7 @@
 #include <system_error>
 
 #include "cosim/records/OutputFile.h"
+#include "cosim/records/Provenance.h"
 
 // The layout is documented in docs/dataset.md; keep the two in step.
 namespace canyon::cosim {
@@ -718,6 +719,9 @@ TrajectoryFileWriter::TrajectoryFileWriter(const std::filesystem::path& path,
       writeAttrString(impl_->file, "format", kFormat);
       writeAttr<std::int32_t>(impl_->file, "format_version", kFormatVersion);
       writeAttrString(impl_->file, "config_ini", config_ini);
+      // The build that wrote the file (fixed per build: records stay byte-identical per build).
+      for (const auto& [key, value] : buildProvenance().fields())
+        writeAttrString(impl_->file, ("provenance_" + key).c_str(), value);
       impl_->trajectories = createGroup(impl_->file, "trajectories");
     });
   } catch (...) {

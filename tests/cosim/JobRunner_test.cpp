@@ -17,6 +17,7 @@
 #include <thread>
 #include <vector>
 
+#include "cosim/records/OutputCommit.h"
 #include "cosim/records/RunDirectory.h"
 #include "tests/cosim/ScratchDirTest.h"
 
@@ -92,6 +93,18 @@ TEST_F(JobRunnerTest, FailureKeepsTheLastStderrLinesAndTheOthersGoOn) {
   EXPECT_FALSE(out[3].ok);
   EXPECT_EQ(out[3].exit_code, 128 + SIGKILL);
   EXPECT_NE(out[3].message.find("SIGKILL"), std::string::npos) << out[3].message;
+}
+
+TEST_F(JobRunnerTest, AWorkerThatLostTheCommitRaceCountsAsDoneWhenTheResultIsThere) {
+  // Exit 4 (OutputConflict): another worker of the job committed first. Done when the result
+  // is complete, a failure when it is not.
+  std::vector<Job> jobs = {shJob("raced", commitScript(dir_ / "raced") + " && exit 4", "raced"),
+                           shJob("lost", "exit 4", "lost")};
+  const std::vector<JobOutcome> out = runJobs(jobs, options_);
+  ASSERT_EQ(out.size(), 2u);
+  EXPECT_TRUE(out[0].ok) << out[0].message;
+  EXPECT_FALSE(out[1].ok) << "no result: a failure";
+  EXPECT_EQ(out[1].exit_code, kExitOutputConflict);
 }
 
 TEST_F(JobRunnerTest, FinishedJobsAreSkipped) {

@@ -29,6 +29,10 @@ ordered_json parse(const std::string& text) {
 
 // A summary with every key the run and the tracker write, ukf/vpchat/vochat included.
 const char* kFull = R"({
+  "provenance": {"version": "0.1.0", "git_describe": "673f589-dirty",
+                 "git_commit": "673f58900000000000000000000000000000000a", "source_dirty": "yes",
+                 "build_type": "Release", "compiler": "GNU 12.2.0", "compiler_flags": "-O3",
+                 "instruction_set": "x86-64 sse2", "cpu_supports": "sse2 avx2 fma"},
   "steps": 250, "end": "completed",
   "ego_lateral_offset_abs_m": {"p50": 0.004, "p80": 0.02, "p95": 0.02, "mean": 0.009},
   "ego_heading_deviation_abs_deg": {"p50": 0.06, "p80": 0.16, "p95": 0.22, "mean": 0.08},
@@ -121,6 +125,10 @@ TEST_F(SummarySchema, RejectsUnknownKeysWrongTypesAndMissingKeys) {
       {"unknown timing stage", R"("nets": 1.2)", R"("gpu": 1.2)"},
       {"unknown efficiency ratio", R"("heading": 5e3)", R"("speed": 5e3)"},
       {"negative efficiency", R"("position": 1e3)", R"("position": -1e3)"},
+      {"missing provenance commit", R"("git_commit": "673f58900000000000000000000000000000000a",)",
+       ""},
+      {"unknown dirty state", R"("source_dirty": "yes")", R"("source_dirty": "maybe")"},
+      {"unknown provenance key", R"("version": "0.1.0",)", R"("version": "0.1.0", "host": "x",)"},
       {"missing crlb position",
        R"("position_m": {"p50": 2e-5, "p80": 6e-5, "p95": 1e-4, "mean": 4e-5},)", ""},
   };

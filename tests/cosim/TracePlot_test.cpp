@@ -64,7 +64,7 @@ TEST(TracePlot, WritesAPng) {
   in.read(magic, 8);
   EXPECT_EQ(std::string(magic + 1, 3), "PNG");
   EXPECT_GT(fs::file_size(png), 10000u);
-  EXPECT_FALSE(fs::exists(png.string() + ".tmp"));
+  EXPECT_FALSE(fs::exists(stagingPathOf(png))) << "staging left";
   fs::remove(png);
 }
 

@@ -1,6 +1,7 @@
 // TrajectoryFileWriter / readTrajectoryFile: exact round trips, the atomic write, and one clear
 // error (naming the file and the object) for every kind of bad file.
 #include "cosim/records/TrajectoryFile.h"
+#include "cosim/records/OutputFile.h"
 
 #include <gtest/gtest.h>
 
@@ -322,7 +323,7 @@ TEST(TrajectoryFile, WriterWithoutCloseLeavesNothing) {
     EXPECT_FALSE(fs::exists(p)) << "the file appears only at close()";
   }
   EXPECT_FALSE(fs::exists(p));
-  EXPECT_FALSE(fs::exists(p.string() + ".tmp"));
+  EXPECT_FALSE(fs::exists(temporaryPathOf(p)));
 }
 
 TEST(TrajectoryFile, WriterRejectsDuplicateIndexAndWrongZRows) {

@@ -1,5 +1,7 @@
 #include "tracker/nets/ChatNets.h"
 
+#include <unistd.h>
+
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -44,11 +46,14 @@ ChanStaOptions chanStaFromHeader(const std::vector<std::int64_t>& h, std::size_t
 }
 
 void saveArchive(const std::string& what, const std::string& path,
-                 const std::vector<std::int64_t>& header, const torch::nn::Module& module) {
-  const std::string tmp = path + ".tmp";
+                 const std::vector<std::int64_t>& header, const torch::nn::Module& module,
+                 const std::string& provenance) {
+  // A name of this process: two writers of one model never share a temporary.
+  const std::string tmp = path + ".tmp-" + std::to_string(::getpid());
   try {
     torch::serialize::OutputArchive archive;
     archive.write("canyon_header", torch::tensor(header, torch::kInt64));
+    if (!provenance.empty()) archive.write("canyon_provenance", c10::IValue(provenance));
     torch::serialize::OutputArchive model;
     module.save(model);
     archive.write("model", model);
@@ -162,6 +167,19 @@ void windowTensors(const ChanStaOptions& c, const ChannelWindow& w, torch::Tenso
 
 }  // namespace
 
+std::string readModelProvenance(const std::string& path) {
+  try {
+    torch::serialize::InputArchive archive;
+    archive.load_from(path);
+    c10::IValue v;
+    if (archive.try_read("canyon_provenance", v) && v.isString()) return v.toStringRef();
+  } catch (const c10::Error& e) {
+    throw std::runtime_error("'" + path +
+                             "' is not a readable model file: " + e.what_without_backtrace());
+  }
+  return "";
+}
+
 // --- Options ---------------------------------------------------------------------------------
 
 const char* toString(VpChatFix fix) {
@@ -241,11 +259,11 @@ double OrientationNet::predict(const ChannelWindow& channels,
   return (m->head(r, h) * m->heading_std + m->heading_mean).item<double>();
 }
 
-void OrientationNet::save(const std::string& path) const {
+void OrientationNet::save(const std::string& path, const std::string& provenance) const {
   std::vector<std::int64_t> header{kMagicVo, kFormatVersion};
   for (std::int64_t v : chanStaHeader(impl_->options.chansta)) header.push_back(v);
   header.push_back(static_cast<std::int64_t>(impl_->options.seed));
-  saveArchive("OrientationNet", path, header, *impl_->module);
+  saveArchive("OrientationNet", path, header, *impl_->module, provenance);
 }
 
 OrientationNet OrientationNet::load(const std::string& path) {
@@ -342,14 +360,14 @@ Eigen::Vector2d PositionNet::predict(const ChannelWindow& channels,
   return positions_m.row(positions_m.rows() - 1).transpose() + d;
 }
 
-void PositionNet::save(const std::string& path) const {
+void PositionNet::save(const std::string& path, const std::string& provenance) const {
   std::vector<std::int64_t> header{kMagicVp, kFormatVersion};
   for (std::int64_t v : chanStaHeader(impl_->options.chansta)) header.push_back(v);
   header.push_back(impl_->options.decoder_heads);
   header.push_back(impl_->options.cross_heads);
   header.push_back(static_cast<std::int64_t>(impl_->options.seed));
   header.push_back(static_cast<std::int64_t>(impl_->options.fix));
-  saveArchive("PositionNet", path, header, *impl_->module);
+  saveArchive("PositionNet", path, header, *impl_->module, provenance);
 }
 
 PositionNet PositionNet::load(const std::string& path) {

@@ -92,9 +92,10 @@ class OrientationNet {
   /// previous estimates, oldest first. Throws std::invalid_argument on wrong shapes.
   double predict(const ChannelWindow& channels, const Eigen::VectorXd& heading_history_rad) const;
 
-  /// Writes the weights, options and normalisation (temp file, then rename). Throws
+  /// Writes the weights, options and normalisation (temp file, then rename) and, when not
+  /// empty, `provenance` (the build that trained it; readModelProvenance). Throws
   /// std::runtime_error naming the file on failure.
-  void save(const std::string& path) const;
+  void save(const std::string& path, const std::string& provenance = "") const;
   /// Reads a file written by save(). Throws std::runtime_error naming the file when it is
   /// missing, truncated, corrupted or not a VO-ChAT model.
   static OrientationNet load(const std::string& path);
@@ -129,7 +130,8 @@ class PositionNet {
   /// The corrected position: last row of `positions_m` + predictCorrection().
   Eigen::Vector2d predict(const ChannelWindow& channels, const Eigen::MatrixXd& positions_m) const;
 
-  void save(const std::string& path) const;
+  /// As OrientationNet::save.
+  void save(const std::string& path, const std::string& provenance = "") const;
   static PositionNet load(const std::string& path);
 
   const PositionNetOptions& options() const;
@@ -144,5 +146,9 @@ class PositionNet {
  private:
   std::unique_ptr<Impl> impl_;
 };
+
+/// The provenance text a model file carries (save()'s `provenance`), "" for a model saved
+/// without one. Throws std::runtime_error naming the file when it is not a readable model.
+std::string readModelProvenance(const std::string& path);
 
 }  // namespace canyon::tracker::nets

@@ -142,9 +142,22 @@ TEST(ChatNets, SaveLoadGivesIdenticalOutputs) {
   EXPECT_EQ(vp2.options().cross_heads, 2);
   EXPECT_EQ(vp2.options().fix, VpChatFix::kWls);
   EXPECT_TRUE(vo2.normalization().z_mean.isApprox(vo.normalization().z_mean));
-  EXPECT_FALSE(std::filesystem::exists(fo + ".tmp"));
+  EXPECT_FALSE(std::filesystem::exists(fo + ".tmp-" + std::to_string(::getpid())));
   std::filesystem::remove(fo);
   std::filesystem::remove(fp);
+}
+
+TEST(ChatNets, TheProvenanceIsSavedWithTheModelAndOptional) {
+  const OrientationNet vo;
+  const std::string with = tempPath("vo_provenance.pt"), without = tempPath("vo_plain.pt");
+  vo.save(with, "version=0.1.0; git_describe=abc1234-dirty");
+  vo.save(without);
+  EXPECT_EQ(readModelProvenance(with), "version=0.1.0; git_describe=abc1234-dirty");
+  EXPECT_EQ(readModelProvenance(without), "") << "models saved before it load as before";
+  EXPECT_NO_THROW(OrientationNet::load(with));
+  EXPECT_THROW(readModelProvenance(tempPath("no_such_model.pt")), std::runtime_error);
+  std::filesystem::remove(with);
+  std::filesystem::remove(without);
 }
 
 TEST(ChatNets, TheFixSourceIsSavedWithTheModel) {
