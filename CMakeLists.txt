@@ -37,8 +37,12 @@ if(CANYON_WERROR)
   target_compile_options(canyon_warnings INTERFACE -Werror)
 endif()
 if(CANYON_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
-  add_link_options(-fsanitize=address,undefined)
+  # -fno-sanitize-recover: a UBSan finding aborts the process, so it fails its test instead of
+  # printing a line nobody reads. Leak reports inside Debian's libraries are suppressed by
+  # cmake/lsan.supp (the asan test preset sets LSAN_OPTIONS; scripts/sanitize.sh).
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all
+                      -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined -fno-sanitize-recover=all)
 endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
