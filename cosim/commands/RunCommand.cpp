@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <initializer_list>
+#include <optional>
 #include <vector>
 
 #include "channel/radio/Constants.h"
@@ -112,93 +113,155 @@ void printSummaryTable(const nlohmann::ordered_json& summary) {
   }
 }
 
-RunResult runScenario(const CosimConfig& config, const std::string& effective_ini,
-                      const RunOutput& out) {
-  const bool quiet = out.quiet;
-  RunDirectory dir(out.dir, out.overwrite);
-  writeFileAtomically(dir.file("config.ini"), effective_ini);
+struct ScenarioRun::Impl {
+  Impl(const CosimConfig& c, const std::string& effective_ini, const RunOutput& out,
+       RunReceivers receivers)
+      : config(c),
+        quiet(out.quiet),
+        dir(out.dir, out.overwrite),
+        config_written((writeFileAtomically(dir.file("config.ini"), effective_ini), true)),
+        sim(config, makeTrafficBackend(config.sumo.backend)),
+        progress("cosim run",
+                 static_cast<int>(std::lround(config.run.duration_s / config.run.dt_s)), quiet) {
+    sim.start();
+    recorder.emplace(dir.file(""));
+    auto tracer = std::make_unique<channel::ImageMethodTracer>(
+        channel::loadScene(config.scenario.buildings_file), config.bs, config.ego_arrays,
+        config.raytrace);
+    const channel::Scene* scene = &tracer->scene();
+    tracking.emplace(config, std::move(tracer), config.bs, scene, dir.file(""),
+                     std::move(receivers));
+    t0 = std::chrono::steady_clock::now();
+    step_start = t0;
+  }
 
-  CoSimulation sim(config, makeTrafficBackend(config.sumo.backend));
-  sim.start();
-  Recorder recorder(dir.file(""));
-
-  auto tracer = std::make_unique<channel::ImageMethodTracer>(
-      channel::loadScene(config.scenario.buildings_file), config.bs, config.ego_arrays,
-      config.raytrace);
-  const channel::Scene* scene = &tracer->scene();
-  TrackingRun tracking(config, std::move(tracer), config.bs, scene, dir.file(""));
-
+  CosimConfig config;
+  bool quiet;
+  RunDirectory dir;
+  bool config_written;
+  CoSimulation sim;
+  std::optional<Recorder> recorder;
+  std::optional<TrackingRun> tracking;
+  StepProgress progress;
   std::vector<double> lateral_abs_m, heading_dev_abs_deg, step_ms;
   double sumo_ms = 0.0, driver_ms = 0.0;
-  const auto t0 = std::chrono::steady_clock::now();
-  auto step_start = t0;
+  std::chrono::steady_clock::time_point t0, step_start;
   int steps = 0;
-  StepProgress progress(
-      "cosim run", static_cast<int>(std::lround(config.run.duration_s / config.run.dt_s)), quiet);
-  for (bool more = true; more;) {
-    throwIfInterrupted();
-    recorder.write(sim.current(), sim.others());
-    tracking.step(snapshotOf(sim));
-    lateral_abs_m.push_back(std::abs(sim.current().lateral_offset_m));
-    heading_dev_abs_deg.push_back(std::abs(radToDeg(sim.current().heading_deviation_rad)));
-    sumo_ms += sim.lastSumoMs();
-    driver_ms += sim.lastDriverMs();
-    ++steps;
-    more = sim.advance();
-    const auto now = std::chrono::steady_clock::now();
-    step_ms.push_back(std::chrono::duration<double, std::milli>(now - step_start).count());
-    step_start = now;
-    progress.step(steps);
+  bool more = true;
+  std::string receiver_failure;  ///< the ReceiverFailure message, when one ended the run
+  nlohmann::ordered_json summary;
+  bool finished = false;
+  RunResult result;
+};
+
+ScenarioRun::ScenarioRun(const CosimConfig& config, const std::string& effective_ini,
+                         const RunOutput& out, RunReceivers receivers)
+    : impl_(std::make_unique<Impl>(config, effective_ini, out, std::move(receivers))) {}
+
+ScenarioRun::~ScenarioRun() = default;
+
+bool ScenarioRun::running() const {
+  return impl_->more;
+}
+
+const TrackingRun& ScenarioRun::tracking() const {
+  return *impl_->tracking;
+}
+
+const nlohmann::ordered_json& ScenarioRun::summary() const {
+  return impl_->summary;
+}
+
+void ScenarioRun::step() {
+  Impl& r = *impl_;
+  CoSimulation& sim = r.sim;
+  throwIfInterrupted();
+  r.recorder->write(sim.current(), sim.others());
+  try {
+    r.tracking->step(snapshotOf(sim));
+  } catch (const ReceiverFailure& e) {
+    // As a SUMO failure: the run ends here and keeps its records up to this step.
+    r.receiver_failure = e.what();
+    r.more = false;
+    ++r.steps;
+    finish();
+    throw;
   }
-  progress.finish();
+  r.lateral_abs_m.push_back(std::abs(sim.current().lateral_offset_m));
+  r.heading_dev_abs_deg.push_back(std::abs(radToDeg(sim.current().heading_deviation_rad)));
+  r.sumo_ms += sim.lastSumoMs();
+  r.driver_ms += sim.lastDriverMs();
+  ++r.steps;
+  r.more = sim.advance();
+  const auto now = std::chrono::steady_clock::now();
+  r.step_ms.push_back(std::chrono::duration<double, std::milli>(now - r.step_start).count());
+  r.step_start = now;
+  r.progress.step(r.steps);
+}
+
+RunResult ScenarioRun::finish() {
+  Impl& r = *impl_;
+  if (r.finished) return r.result;
+  CoSimulation& sim = r.sim;
+  const int steps = r.steps;
+  r.progress.finish();
   const double total_ms =
-      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-  recorder.close();
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - r.t0).count();
+  r.recorder->close();
 
   RunResult result;
   result.steps = steps;
-  result.end = toString(sim.end());
-  result.end_message = sim.endMessage();
-  result.ok = sim.end() == RunEnd::kCompleted || sim.end() == RunEnd::kEgoArrived;
+  const bool failed = !r.receiver_failure.empty();
+  result.end = failed ? "receiver_failed" : toString(sim.end());
+  result.end_message = failed ? r.receiver_failure : sim.endMessage();
+  result.ok = !failed && (sim.end() == RunEnd::kCompleted || sim.end() == RunEnd::kEgoArrived);
 
-  nlohmann::ordered_json summary;
+  nlohmann::ordered_json& summary = r.summary;
   summary["steps"] = steps;
   summary["end"] = result.end;
   if (!result.end_message.empty()) summary["end_message"] = result.end_message;
   summary["ego_insertion_cleared_vehicles"] = sim.egoInsertionClearedVehicles();
-  summary["ego_lateral_offset_abs_m"] = percentileSummary(lateral_abs_m);
-  summary["ego_heading_deviation_abs_deg"] = percentileSummary(heading_dev_abs_deg);
-  tracking.finish(&summary, result.end);
+  summary["ego_lateral_offset_abs_m"] = percentileSummary(r.lateral_abs_m);
+  summary["ego_heading_deviation_abs_deg"] = percentileSummary(r.heading_dev_abs_deg);
+  r.tracking->finish(&summary, result.end);
   nlohmann::ordered_json& timing = summary["timing_ms_per_step"];
-  timing["sumo"] = sumo_ms / steps;
-  timing["driver"] = driver_ms / steps;
+  timing["sumo"] = r.sumo_ms / steps;
+  timing["driver"] = r.driver_ms / steps;
   timing["total"] = total_ms / steps;
-  timing["total_per_step"] = percentileSummary(step_ms);
-  writeFileAtomically(dir.file("summary.json"), summaryFileText(summary));
+  timing["total_per_step"] = percentileSummary(r.step_ms);
+  writeFileAtomically(r.dir.file("summary.json"), summaryFileText(summary));
   throwIfInterrupted();
-  dir.commit();
-  if (!quiet) {
+  r.dir.commit();
+  r.finished = true;
+  r.result = result;
+  if (!r.quiet) {
     std::printf("cosim run: %d steps (%s) -> %s\n", steps, result.end.c_str(),
-                dir.target().c_str());
+                r.dir.target().c_str());
     if (sim.egoInsertionClearedVehicles() > 0)
       std::printf(
           "  %d background vehicle(s) removed from the ego's start so that SUMO could "
           "insert it\n",
           sim.egoInsertionClearedVehicles());
-    std::sort(lateral_abs_m.begin(), lateral_abs_m.end());
-    std::sort(heading_dev_abs_deg.begin(), heading_dev_abs_deg.end());
+    std::vector<double> lateral = r.lateral_abs_m, heading = r.heading_dev_abs_deg;
+    std::sort(lateral.begin(), lateral.end());
+    std::sort(heading.begin(), heading.end());
     std::printf(
         "  ego |lateral offset| p50 %.3f m, p95 %.3f m; |heading deviation| p50 %.3f deg, "
         "p95 %.3f deg\n",
-        tracker::percentileOfSorted(lateral_abs_m, 50),
-        tracker::percentileOfSorted(lateral_abs_m, 95),
-        tracker::percentileOfSorted(heading_dev_abs_deg, 50),
-        tracker::percentileOfSorted(heading_dev_abs_deg, 95));
+        tracker::percentileOfSorted(lateral, 50), tracker::percentileOfSorted(lateral, 95),
+        tracker::percentileOfSorted(heading, 50), tracker::percentileOfSorted(heading, 95));
     printSummaryTable(summary);
     if (!result.end_message.empty())
       std::printf("  stopped early: %s\n", result.end_message.c_str());
   }
   return result;
+}
+
+RunResult runScenario(const CosimConfig& config, const std::string& effective_ini,
+                      const RunOutput& out) {
+  ScenarioRun run(config, effective_ini, out);
+  while (run.running()) run.step();
+  return run.finish();
 }
 
 }  // namespace canyon::cosim

@@ -1,12 +1,14 @@
 #pragma once
 
 #include <filesystem>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include <nlohmann/json_fwd.hpp>
 
 #include "cosim/config/CosimConfig.h"
+#include "cosim/loop/TrackingRun.h"
 
 namespace canyon::cosim {
 
@@ -34,5 +36,33 @@ struct RunOutput {
 /// and Interrupted on SIGINT / SIGTERM (nothing left behind in any case).
 RunResult runScenario(const CosimConfig& config, const std::string& effective_ini,
                       const RunOutput& out);
+
+/// runScenario() one step at a time (the Python module steps it): construction writes
+/// config.ini and starts SUMO; step() runs one closed-loop step; finish() writes summary.json
+/// and commits the directory. A receiver's failure (ReceiverFailure) ends the run like a SUMO
+/// failure (summary "end" = receiver_failed, the records up to the step kept) and is rethrown.
+/// Destroyed unfinished, it leaves nothing behind.
+class ScenarioRun {
+ public:
+  ScenarioRun(const CosimConfig& config, const std::string& effective_ini, const RunOutput& out,
+              RunReceivers receivers = {});
+  ~ScenarioRun();
+  ScenarioRun(const ScenarioRun&) = delete;
+  ScenarioRun& operator=(const ScenarioRun&) = delete;
+
+  /// One step; requires running().
+  void step();
+  /// False once the last step is done (or a receiver failed).
+  bool running() const;
+  /// Writes the summary and commits the run directory; once, after the last step.
+  RunResult finish();
+  /// summary.json's content (after finish()).
+  const nlohmann::ordered_json& summary() const;
+  const TrackingRun& tracking() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
 
 }  // namespace canyon::cosim

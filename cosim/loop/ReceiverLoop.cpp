@@ -52,6 +52,19 @@ std::optional<tracker::nets::ChatTracker> loadChatTracker(const CosimConfig& con
   return chat;
 }
 
+ReceiverFacts receiverFacts(const CosimConfig& config, const radio::BsArray& bs) {
+  ReceiverFacts f;
+  f.base_stations[0] = bs;
+  f.num_base_stations = 1;
+  f.ego_arrays = config.ego_arrays;
+  f.radio = config.radio;
+  f.radio.seed = 0;  // the noise's realisation is not the receiver's to know
+  f.dt_s = config.run.dt_s;
+  f.road_direction_rad = kRoadDirectionRad;
+  f.orientation_mode = config.tracker.orientation;
+  return f;
+}
+
 ReceiverLoop::ReceiverLoop(const CosimConfig& config, const radio::BsArray& bs)
     : channel_(channelTrackerOptions(config), config.radio, bs, config.ego_arrays),
       chat_(loadChatTracker(config, bs)),
@@ -73,6 +86,25 @@ const tracker::ReceiverOutput& ReceiverLoop::step(const radio::Measurements& mea
   input.orientation = orientation;
   input.odometry = odometry;
   return pipeline_.step(input);
+}
+
+ReceiverEstimates ReceiverLoop::step(const ReceiverStepInput& input) {
+  const tracker::ReceiverOutput& r =
+      step(*input.measurements[0], input.time_s, input.orientation, input.odometry);
+  stage_times_[0].ms = fmomp_ms_;
+  stage_times_[1].ms = r.localization_ms;
+  stage_times_[2].ms = r.nets_ms;
+  ReceiverEstimates e;
+  for (int a = 0; a < radio::kNumEgoArrays; ++a) e.channels[a] = &channel_.estimate(a);
+  e.pose = &r;
+  return e;
+}
+
+ReceiverRequest ReceiverLoop::nextRequest() {
+  ReceiverRequest r;
+  r.beam_plans[0] = channel_.nextBeamPlans();
+  r.windows[0] = channel_.nextReceiveWindows();
+  return r;
 }
 
 }  // namespace canyon::cosim

@@ -7,6 +7,7 @@
 #include "channel/radio/Measurements.h"
 #include "channel/radio/ReceiveWindow.h"
 #include "cosim/config/CosimConfig.h"
+#include "cosim/receiver/Receiver.h"
 #include "tracker/fmomp/ChannelTracker.h"
 #include "tracker/pipeline/ReceiverPipeline.h"
 
@@ -16,7 +17,8 @@
 // the next step. With tracker.orientation = estimated the AoAs are compensated with VO-ChAT's
 // heading (the orientation argument then carries no value); the evaluation modes pass no
 // compensation or, clearly labelled, the true heading. VO-ChAT and VP-ChAT run whenever their
-// models are configured, so their errors are measured in every mode.
+// models are configured, so their errors are measured in every mode. One implementation of the
+// loop's Receiver interface (cosim/receiver/Receiver.h).
 namespace canyon::cosim {
 
 /// The direction of the scenarios' road, rad from +x: a map fact the receiver may know (the
@@ -31,7 +33,10 @@ tracker::ReceiverPipelineOptions receiverPipelineOptions(const CosimConfig& conf
 std::optional<tracker::nets::ChatTracker> loadChatTracker(const CosimConfig& config,
                                                           const radio::BsArray& bs);
 
-class ReceiverLoop {
+/// The static facts of `config` a receiver may know (the noise seed left out).
+ReceiverFacts receiverFacts(const CosimConfig& config, const radio::BsArray& bs);
+
+class ReceiverLoop final : public Receiver {
  public:
   ReceiverLoop(const CosimConfig& config, const radio::BsArray& bs);
   ReceiverLoop(const ReceiverLoop&) = delete;  // the pipeline points into chat_
@@ -44,6 +49,15 @@ class ReceiverLoop {
                                       const tracker::Odometry& odometry = {});
   /// F-MOMP's time of the last step, ms.
   double fmompMs() const { return fmomp_ms_; }
+
+  // Receiver: the step on input.measurements[0]; stages fmomp, localization (and nets).
+  std::string name() const override { return "canyon"; }
+  ReceiverEstimates step(const ReceiverStepInput& input) override;
+  ReceiverRequest nextRequest() override;
+  tracker::ArrayTrackerCounters counters() const override { return channel_.counters(); }
+  std::span<const ReceiverStageTime> lastStageTimes() const override {
+    return {stage_times_.data(), chat_ ? 3u : 2u};
+  }
 
   std::array<radio::BeamPlan, radio::kNumEgoArrays> nextBeamPlans() const {
     return channel_.nextBeamPlans();
@@ -58,6 +72,8 @@ class ReceiverLoop {
   std::optional<tracker::nets::ChatTracker> chat_;  ///< absent without any model
   tracker::ReceiverPipeline pipeline_;              ///< runs chat_
   double fmomp_ms_ = 0.0;
+  std::array<ReceiverStageTime, 3> stage_times_{
+      {{"fmomp", 0.0}, {"localization", 0.0}, {"nets", 0.0}}};
 };
 
 }  // namespace canyon::cosim

@@ -19,20 +19,26 @@ namespace canyon::cosim {
 
 TrackingRun::TrackingRun(const CosimConfig& config, std::unique_ptr<channel::PathSource> source,
                          const radio::BsArray& bs, const channel::Scene* scene,
-                         const std::filesystem::path& record_dir)
+                         const std::filesystem::path& record_dir, RunReceivers receivers)
     : config_(config),
       bs_(bs),
       channel_(config, std::move(source), bs, scene),
       channel_recorder_(record_dir, scene, config.radio.tx_power_dbm),
       record_dir_(record_dir),
-      odometry_(config.odometry),
-      channel_errors_(bs, config.ego_arrays) {
-  if (config.tracker.enabled) {
-    receiver_ = std::make_unique<ReceiverLoop>(config, bs);
-    channel_.setReceiverRequest(receiver_->nextBeamPlans(), receiver_->nextReceiveWindows());
+      odometry_(config.odometry) {
+  receiver_ = std::move(receivers.primary);
+  if (!receiver_ && config.tracker.enabled) receiver_ = std::make_unique<ReceiverLoop>(config, bs);
+  if (receiver_) {
+    metrics_.emplace(config, bs);
+    ReceiverRequest request = receiver_->nextRequest();
+    channel_.setReceiverRequest(std::move(request.beam_plans[0]), request.windows[0]);
     tracking_.emplace(record_dir / "tracking.csv");
     tracking_->write(trackingCsvHeader(config.metrics.crlb, config.tracker.fused));
     if (config.metrics.crlb) crlb_.emplace(config.radio, bs, config.ego_arrays);
+    for (std::unique_ptr<Receiver>& r : receivers.beside) {
+      beside_.push_back(std::move(r));
+      beside_metrics_.emplace_back(config, bs);
+    }
   }
   CosimConfig copy = config;
   record_.config_ini = makeConfigSchema(&copy).effectiveIni();
@@ -64,25 +70,28 @@ TrajectoryStep TrackingRun::truthStep(const channel::TrafficSnapshot& snapshot) 
   return t;
 }
 
-void TrackingRun::addEstimates(const tracker::ReceiverOutput& r, const tracker::Odometry& odometry,
+void TrackingRun::addEstimates(const ReceiverEstimates& est, const tracker::Odometry& odometry,
                                TrajectoryStep* out) {
   constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-  const tracker::ChannelTracker& tracker = receiver_->channelTracker();
   if (record_.steps.size() == 1)
     for (int a = 0; a < radio::kNumEgoArrays; ++a)
-      record_.num_paths =
-          std::max(record_.num_paths, static_cast<int>(tracker.estimate(a).z.rows()));
+      if (est.channels[a])
+        record_.num_paths =
+            std::max(record_.num_paths, static_cast<int>(est.channels[a]->z.rows()));
   const int n = record_.num_paths;
   for (int a = 0; a < radio::kNumEgoArrays; ++a) {
-    const tracker::ArrayChannelEstimate& e = tracker.estimate(a);
-    assert(e.z.rows() <= n && "N_est changed during the run");
     out->z[a] = tracker::ZMatrix::Constant(n, tracker::kZColumns, kNaN);
     out->z_detected[a].assign(n, 0);
+    if (!est.channels[a]) continue;
+    const tracker::ArrayChannelEstimate& e = *est.channels[a];
+    assert(e.z.rows() <= n && "N_est changed during the run");
     const int rows = std::min<int>(n, static_cast<int>(e.z.rows()));
     out->z[a].topRows(rows) = e.z.topRows(rows);
     for (int i = 0; i < rows && i < static_cast<int>(e.paths.size()); ++i)
       out->z_detected[a][i] = e.paths[i].detected ? 1 : 0;
   }
+  static const tracker::ReceiverOutput kNoPose;
+  const tracker::ReceiverOutput& r = est.pose ? *est.pose : kNoPose;
   out->selected_array = r.selected_array;
   out->compensation_heading_rad = r.compensation_heading_rad;  // NaN for "none"
   out->wls = {r.wls_ok, r.wls_m};
@@ -125,43 +134,43 @@ void TrackingRun::step(const channel::TrafficSnapshot& snapshot) {
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
   }
   const tracker::Odometry odometry = odometry_.step(snapshot);
-  const tracker::ReceiverOutput& r = receiver_->step(
-      channel_.measurements(), snapshot.time_s,
-      orientationInputFor(config_.tracker.orientation, snapshot.ego.heading_rad), odometry);
-  channel_.setReceiverRequest(receiver_->nextBeamPlans(), receiver_->nextReceiveWindows());
-  addEstimates(r, odometry, &record_.steps.back());
-  fmomp_ms_ += receiver_->fmompMs();
-  localization_ms_ += r.localization_ms;
-  nets_ms_ += r.nets_ms;
+  ReceiverStepInput input;
+  input.step = snapshot.step;
+  input.time_s = snapshot.time_s;
+  input.measurements[0] = &channel_.measurements();
+  input.odometry = odometry;
+  input.orientation = orientationInputFor(config_.tracker.orientation, snapshot.ego.heading_rad);
+  const ReceiverEstimates est = stepReceiver(*receiver_, input, &*metrics_);
+  ReceiverRequest request = receiver_->nextRequest();
+  channel_.setReceiverRequest(std::move(request.beam_plans[0]), request.windows[0]);
+  addEstimates(est, odometry, &record_.steps.back());
 
   const double clock_error_s = channel_.diagnostics().clock_error_s;
-  for (int a = 0; a < radio::kNumEgoArrays; ++a) {
-    const tracker::ArrayChannelEstimate& e = receiver_->channelTracker().estimate(a);
-    channel_errors_.add(e, a, channel_.truePaths()[a], snapshot.ego.heading_rad, clock_error_s);
-    fmomp_detected_steps_[static_cast<std::size_t>(a)] += e.num_detected > 0 ? 1 : 0;
-  }
   const Eigen::Vector2d truth = snapshot.ego.center_world_m;
-  const EstimateErrors e = estimateErrors(r, truth);
-  if (r.wls_ok)
-    wls_error_m_.push_back(e.wls_m);
-  else
-    ++no_fix_steps_;
-  if (r.ekf_valid) ekf_error_m_.push_back(e.ekf_m);
-  if (r.ukf_valid) ukf_error_m_.push_back(e.ukf_m);
-  if (r.vpchat_valid) vpchat_error_m_.push_back(e.vpchat_m);
-  if (r.fused_valid) fused_error_m_.push_back(e.fused_m);
-  const auto heading_error_deg = [&](double heading_rad) {
-    return std::abs(radio::wrapToPi(heading_rad - snapshot.ego.heading_rad)) * 180.0 / kPi;
-  };
-  if (r.vochat_valid) vochat_error_deg_.push_back(heading_error_deg(r.vochat_heading_rad));
-  // The orientation baselines: a map's road direction, the EKF's heading state.
-  road_heading_error_deg_.push_back(heading_error_deg(kRoadDirectionRad));
-  if (r.ekf_valid) ekf_heading_error_deg_.push_back(heading_error_deg(r.ekf_heading_rad));
-  if (r.fused_valid) fused_heading_error_deg_.push_back(heading_error_deg(r.fused_heading_rad));
-  tracking_->write(trackingCsvRow(snapshot.step, r, truth, clock_error_s,
-                                  crlb_ ? &record_.steps.back().crlb : nullptr,
+  metrics_->add(est, channel_.truePaths(), truth, snapshot.ego.heading_rad, clock_error_s);
+  static const tracker::ReceiverOutput kNoPose;
+  tracking_->write(trackingCsvRow(snapshot.step, est.pose ? *est.pose : kNoPose, truth,
+                                  clock_error_s, crlb_ ? &record_.steps.back().crlb : nullptr,
                                   config_.tracker.fused));
   tracking_->flush();
+  for (std::size_t i = 0; i < beside_.size(); ++i)
+    beside_metrics_[i].add(stepReceiver(*beside_[i], input, &beside_metrics_[i]),
+                           channel_.truePaths(), truth, snapshot.ego.heading_rad, clock_error_s);
+}
+
+ReceiverEstimates TrackingRun::stepReceiver(Receiver& receiver, const ReceiverStepInput& input,
+                                            ReceiverMetrics* metrics) {
+  const auto t0 = std::chrono::steady_clock::now();
+  ReceiverEstimates e;
+  try {
+    e = receiver.step(input);
+  } catch (const std::exception& ex) {
+    throw ReceiverFailure(receiver.name(), input.step, ex.what());
+  }
+  metrics->addTimes(
+      receiver.lastStageTimes(),
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+  return e;
 }
 
 void TrackingRun::finish(nlohmann::ordered_json* summary, const std::string& end) {
@@ -196,55 +205,19 @@ void TrackingRun::finish(nlohmann::ordered_json* summary, const std::string& end
     ch["strongest_path_snr_db"]["max"] = best_snr_db_.back();
   }
   if (receiver_) {
-    (*summary)["orientation_mode"] = config_.tracker.orientation;
-    if (!wls_error_m_.empty())
-      (*summary)["position_error_m"]["wls"] = percentileSummary(wls_error_m_);
-    if (!ekf_error_m_.empty())
-      (*summary)["position_error_m"]["ekf"] = percentileSummary(ekf_error_m_);
-    if (!ukf_error_m_.empty())
-      (*summary)["position_error_m"]["ukf"] = percentileSummary(ukf_error_m_);
-    if (!vpchat_error_m_.empty())
-      (*summary)["position_error_m"]["vpchat"] = percentileSummary(vpchat_error_m_);
-    if (!fused_error_m_.empty())
-      (*summary)["position_error_m"]["fused"] = percentileSummary(fused_error_m_);
-    if (!vochat_error_deg_.empty())
-      (*summary)["orientation_error_deg"]["vochat"] = percentileSummary(vochat_error_deg_);
-    if (!road_heading_error_deg_.empty())
-      (*summary)["orientation_error_deg"]["road_direction"] =
-          percentileSummary(road_heading_error_deg_);
-    if (!ekf_heading_error_deg_.empty())
-      (*summary)["orientation_error_deg"]["ekf"] = percentileSummary(ekf_heading_error_deg_);
-    if (!fused_heading_error_deg_.empty())
-      (*summary)["orientation_error_deg"]["fused"] = percentileSummary(fused_heading_error_deg_);
-    (*summary)["channel_error"] = channel_errors_.summary();
-    const tracker::ArrayTrackerCounters c = receiver_->channelTracker().counters();
-    nlohmann::ordered_json& track = (*summary)["track"];
-    track["no_fix_steps"] = no_fix_steps_;
-    track["losses"] = c.losses;
-    track["reacquisitions"] = c.reacquisitions;
-    track["losses_per_100_steps"] = 100.0 * c.losses / n;
-    // The share of steps each estimator gave an output, beside its percentiles.
-    nlohmann::ordered_json& av = (*summary)["availability"];
-    av["wls"] = static_cast<double>(wls_error_m_.size()) / n;
-    av["ekf"] = static_cast<double>(ekf_error_m_.size()) / n;
-    if (config_.tracker.ukf) av["ukf"] = static_cast<double>(ukf_error_m_.size()) / n;
-    if (!config_.tracker.vpchat_model.empty())
-      av["vpchat"] = static_cast<double>(vpchat_error_m_.size()) / n;
-    if (!config_.tracker.vochat_model.empty())
-      av["vochat"] = static_cast<double>(vochat_error_deg_.size()) / n;
-    if (config_.tracker.fused) av["fused"] = static_cast<double>(fused_error_m_.size()) / n;
-    for (int a = 0; a < radio::kNumEgoArrays; ++a)
-      av["fmomp"][kNames[a]] = fmomp_detected_steps_[static_cast<std::size_t>(a)] / n;
+    metrics_->addTo(summary, steps_, receiver_->counters());
     if (crlb_) crlb_metrics_.addTo(summary);
+    for (std::size_t i = 0; i < beside_.size(); ++i) {
+      nlohmann::ordered_json& b = (*summary)["beside"][beside_[i]->name()];
+      beside_metrics_[i].addTo(&b, steps_, beside_[i]->counters());
+      beside_metrics_[i].addTimesTo(&b["timing_ms_per_step"], steps_);
+    }
   }
   nlohmann::ordered_json& t = (*summary)["timing_ms_per_step"];
   t["raytrace"] = raytrace_ms_ / n;
   t["radio"] = radio_ms_ / n;
   if (receiver_) {
-    t["fmomp"] = fmomp_ms_ / n;
-    t["localization"] = localization_ms_ / n;
-    if (config_.tracker.vochat_model.size() + config_.tracker.vpchat_model.size() > 0)
-      t["nets"] = nets_ms_ / n;
+    metrics_->addTimesTo(&t, steps_);
     if (crlb_) t["crlb"] = crlb_metrics_.msPerStep();
   }
 }
