@@ -97,6 +97,14 @@ add_subdirectory(driver_model)
 add_subdirectory(channel)
 add_subdirectory(tracker)
 add_subdirectory(cosim)
+# The Python module canyon_cosim (docs/python.md), built for the interpreter of the plots.
+option(CANYON_BUILD_PYTHON "Build the Python module canyon_cosim (pybind11)" ON)
+if(CANYON_BUILD_PYTHON)
+  if(NOT Python3_EXECUTABLE)
+    set(Python3_EXECUTABLE ${canyon_python_default})
+  endif()
+  add_subdirectory(python)
+endif()
 
 # `cmake --install`: the module libraries as the package canyon-cosim (targets canyon::radio,
 # canyon::channel, canyon::tracker, canyon::nets, canyon::driver_model; headers under

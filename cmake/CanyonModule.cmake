@@ -12,7 +12,8 @@
 #
 # The library is built as BUILD_SHARED_LIBS says (shared by default), installed and exported
 # (export set canyon-cosimTargets) unless NO_INSTALL: a NO_INSTALL library is the application's
-# own code, always STATIC, linked into the `cosim` executable. A module with no sources yet is
+# own code, always STATIC (and position-independent), linked into the `cosim` executable and
+# the Python module. A module with no sources yet is
 # an INTERFACE target, so dependants can link it before it is written.
 #
 # canyon_warnings (and with it -Werror) is linked as $<BUILD_INTERFACE:...>: it never reaches
@@ -39,6 +40,8 @@ function(canyon_module_library target)
   if(sources)
     if(ARG_NO_INSTALL)
       add_library(${target} STATIC ${sources})
+      # Position-independent: the Python module (python/, a shared object) links it too.
+      set_target_properties(${target} PROPERTIES POSITION_INDEPENDENT_CODE ON)
     else()
       add_library(${target} ${sources})
     endif()

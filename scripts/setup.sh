@@ -17,6 +17,8 @@ PACKAGES=(
   libnlopt-dev                       # cosim calibrate-driver: the fit's optimiser
   libtorch-dev libopenblas0-openmp   # VO-ChAT / VP-ChAT (OpenBLAS: ~12x faster than reference BLAS)
   python3 python3-matplotlib python3-h5py  # plots
+  pybind11-dev python3-pybind11 python3-numpy python3-pytest  # the Python module and its tests
+  python3-torch                      # the Python loader's PyTorch Dataset and the example
 )
 
 missing=()

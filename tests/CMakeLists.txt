@@ -50,6 +50,12 @@ add_test(NAME tracker_includes_no_ground_truth
          COMMAND ${CMAKE_COMMAND} -DDIR=${CANYON_SOURCE_DIR}/tracker
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/check_tracker_includes.cmake)
 set_tests_properties(tracker_includes_no_ground_truth PROPERTIES LABELS unit)
+# The receiver interface (any receiver, ours or a Python one) sees no truth type either.
+add_test(NAME receiver_interface_no_ground_truth
+         COMMAND ${CMAKE_COMMAND}
+                 "-DFILES=${CANYON_SOURCE_DIR}/cosim/receiver/Receiver.h;${CANYON_SOURCE_DIR}/python/bindings/PyReceiver.h;${CANYON_SOURCE_DIR}/python/bindings/PyReceiver.cpp"
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/check_receiver_includes.cmake)
+set_tests_properties(receiver_interface_no_ground_truth PROPERTIES LABELS unit)
 # ... and on the built libraries: the tracker's libraries do not need the truth side's.
 if(BUILD_SHARED_LIBS)
   set(tracker_libs canyon_tracker_common canyon_fmomp canyon_localization canyon_filters
@@ -60,6 +66,16 @@ if(BUILD_SHARED_LIBS)
                    -DFORBIDDEN=$<TARGET_FILE_NAME:canyon_channel>
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/check_tracker_links.cmake)
   set_tests_properties(tracker_links_no_ground_truth PROPERTIES LABELS unit)
+endif()
+
+# The Python module's tests (pytest through ctest; any non-zero exit, 5 = no tests collected
+# included, fails).
+if(TARGET canyon_cosim_python)
+  add_test(NAME python_tests
+           COMMAND ${CANYON_PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider
+                   ${CANYON_SOURCE_DIR}/python/tests)
+  set_tests_properties(python_tests PROPERTIES LABELS integration TIMEOUT 900
+    ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;COSIM=$<TARGET_FILE:cosim>;SUMO_HOME=/usr/share/sumo")
 endif()
 
 # The package `cmake --install` makes, used by examples/plugin_loop (label integration).

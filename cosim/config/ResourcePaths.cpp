@@ -18,6 +18,8 @@ fs::path executablePath() {
 }
 
 fs::path resourceRoot() {
+  // The Python module runs inside python3: its package names the share directory.
+  if (const char* share = std::getenv("CANYON_COSIM_SHARE"); share && *share) return share;
   try {
     const fs::path installed =
         executablePath().parent_path().parent_path() / "share" / "canyon-cosim";

@@ -11,7 +11,7 @@ namespace canyon::cosim {
 
 /// This process's executable (/proc/self/exe); throws std::runtime_error when it cannot be read.
 std::filesystem::path executablePath();
-/// The root described above.
+/// The root described above ($CANYON_COSIM_SHARE when set: the Python module's).
 std::filesystem::path resourceRoot();
 /// resourceRoot()/scripts/`name`.
 std::filesystem::path scriptPath(const std::string& name);

@@ -10,6 +10,11 @@ set(canyon_install_check_args
     -DGENERATOR=${CMAKE_GENERATOR}
     -DCXX_COMPILER=${CMAKE_CXX_COMPILER}
     -DBUILD_TYPE=${CMAKE_BUILD_TYPE})
+# The Python module, when built: run from the prefix by its installed example.
+if(TARGET canyon_cosim_python)
+  list(APPEND canyon_install_check_args -DPYTHON=${CANYON_PYTHON_EXECUTABLE}
+       -DPYTHON_INSTALL_DIR=${CANYON_PYTHON_INSTALL_DIR})
+endif()
 # A sanitized build's libraries need the sanitizer runtime in the consumer too.
 if(CANYON_SANITIZE)
   list(APPEND canyon_install_check_args

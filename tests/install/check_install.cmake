@@ -136,6 +136,18 @@ if(NOT EXISTS ${WORK_DIR}/ds1/records.h5)
   message(FATAL_ERROR "the installed import wrote no records.h5")
 endif()
 
+# The installed Python module (docs/python.md) from the prefix alone: its example receiver in
+# the closed loop with ours beside it, the installed scenarios found by the package.
+if(PYTHON)
+  run_step("installed Python module (examples/python/compare_receivers.py)" ${CMAKE_COMMAND} -E
+           env PYTHONPATH=${prefix}/${PYTHON_INSTALL_DIR} ${PYTHON}
+           ${share}/examples/python/compare_receivers.py 0.05 ${WORK_DIR}/python_run)
+  if(NOT EXISTS ${WORK_DIR}/python_run/records.h5 OR NOT OUT MATCHES "canyon")
+    message(FATAL_ERROR "the installed Python example wrote no records.h5 or no side-by-side "
+                        "table:\n${OUT}")
+  endif()
+endif()
+
 # 3. The example: a fresh build against the prefix only, warnings as errors in its own code.
 set(configure ${CMAKE_COMMAND} -G ${GENERATOR} -S ${SOURCE_DIR}/examples/plugin_loop
     -B ${example_build} -DCMAKE_PREFIX_PATH=${prefix} -DCMAKE_CXX_COMPILER=${CXX_COMPILER}
