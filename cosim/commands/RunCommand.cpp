@@ -102,8 +102,8 @@ void printSummaryTable(const nlohmann::ordered_json& summary) {
   const nlohmann::ordered_json* t = member(summary, "timing_ms_per_step");
   if (t) {
     std::printf("  timing [ms/step]:");
-    for (const char* e :
-         {"sumo", "driver", "raytrace", "radio", "fmomp", "localization", "nets", "crlb", "total"})
+    for (const char* e : {"sumo", "driver", "raytrace", "radio", "fmomp", "localization", "nets",
+                          "python_receiver", "receiver", "crlb", "total"})
       if (member(*t, e)) std::printf(" %s %.3f", e, at(t, {e}));
     std::printf("\n");
     if (member(*t, "total_per_step"))

@@ -16,7 +16,7 @@ sim = cc.Simulation(None, set={"run.duration_s": seconds, "metrics.crlb": False}
                     receiver=LosLeastSquares(), beside=["canyon"], quiet=False)
 summary = sim.run()
 print("run directory:", sim.out)
-print(cc.side_by_side(summary))
+print(cc.side_by_side(summary, primary=sim.receiver_name))
 t = summary["timing_ms_per_step"]
 print("python receiver %.1f ms/step; ours beside it: fmomp %.1f ms/step"
       % (t["python_receiver"], summary["beside"]["canyon"]["timing_ms_per_step"]["fmomp"]))

@@ -87,6 +87,9 @@ class Simulation:
         self._core = _core._Simulation(_config_path(config), set, self.out, overwrite, receiver,
                                        list(beside), quiet)
         self._summary = None
+        #: the primary receiver's name ("canyon": ours), as in messages and side_by_side()
+        self.receiver_name = ("canyon" if receiver is None or receiver == "canyon" else
+                              str(getattr(receiver, "name", type(receiver).__name__)))
 
     def step(self):
         """Runs one step; returns its Step, or None when the run has ended."""
@@ -121,9 +124,10 @@ class Simulation:
     end_message = property(lambda self: self._core.end_message)
 
 
-def side_by_side(summary):
-    """A text table of the primary receiver's errors beside each receiver's of ``beside``."""
-    cols = [("primary", summary)] + list(summary.get("beside", {}).items())
+def side_by_side(summary, primary="primary"):
+    """A text table of the primary receiver's errors (column `primary`, e.g.
+    Simulation.receiver_name) beside each receiver's of ``beside``."""
+    cols = [(primary, summary)] + list(summary.get("beside", {}).items())
     rows = []
 
     def cell(s, *keys):
