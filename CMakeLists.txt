@@ -121,6 +121,14 @@ if(NOT CANYON_NS3 STREQUAL "OFF")
     message(STATUS "ns-3 3.37 not found: the ns-3 adapter is not built (CANYON_NS3=AUTO)")
   endif()
 endif()
+# The Python module canyon_cosim (docs/python.md), built for the interpreter of the plots.
+option(CANYON_BUILD_PYTHON "Build the Python module canyon_cosim (pybind11)" ON)
+if(CANYON_BUILD_PYTHON)
+  if(NOT Python3_EXECUTABLE)
+    set(Python3_EXECUTABLE ${canyon_python_default})
+  endif()
+  add_subdirectory(python)
+endif()
 
 # `cmake --install`: the module libraries as the package canyon-cosim (targets canyon::radio,
 # canyon::channel, canyon::tracker, canyon::nets, canyon::driver_model; headers under

@@ -19,6 +19,8 @@ PACKAGES=(
   python3 python3-matplotlib python3-h5py  # plots
   libns3-dev ns3 libgsl-dev          # the ns-3 3.37 adapter (adapters/ns3; ns3: the CMake package's
                                      # helper programs, libgsl-dev: libns3-spectrum's link line)
+  pybind11-dev python3-pybind11 python3-numpy python3-pytest  # the Python module and its tests
+  python3-torch                      # the Python loader's PyTorch Dataset and the example
 )
 
 missing=()

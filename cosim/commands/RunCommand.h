@@ -2,13 +2,14 @@
 
 #include <filesystem>
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include <nlohmann/json_fwd.hpp>
 
 #include "cosim/config/CosimConfig.h"
-#include "cosim/records/TrajectoryRecord.h"
+#include "cosim/loop/TrackingRun.h"
 
 namespace canyon::cosim {
 
@@ -35,9 +36,37 @@ struct RunOutput {
 /// ConfigError when `out.dir` may not be written, std::runtime_error on SUMO or I/O failures
 /// and Interrupted on SIGINT / SIGTERM (nothing left behind in any case).
 /// `on_step` (optional) is called after every step with the step's record (truth and
-/// estimates), before SUMO advances: another simulator's hook into the loop (adapters/ns3).
+/// estimates): another simulator's hook into the loop (adapters/ns3).
 RunResult runScenario(const CosimConfig& config, const std::string& effective_ini,
                       const RunOutput& out,
                       const std::function<void(const TrajectoryStep&)>& on_step = {});
+
+/// runScenario() one step at a time (the Python module steps it): construction writes
+/// config.ini and starts SUMO; step() runs one closed-loop step; finish() writes summary.json
+/// and commits the directory. A receiver's failure (ReceiverFailure) ends the run like a SUMO
+/// failure (summary "end" = receiver_failed, the records up to the step kept) and is rethrown.
+/// Destroyed unfinished, it leaves nothing behind.
+class ScenarioRun {
+ public:
+  ScenarioRun(const CosimConfig& config, const std::string& effective_ini, const RunOutput& out,
+              RunReceivers receivers = {});
+  ~ScenarioRun();
+  ScenarioRun(const ScenarioRun&) = delete;
+  ScenarioRun& operator=(const ScenarioRun&) = delete;
+
+  /// One step; requires running().
+  void step();
+  /// False once the last step is done (or a receiver failed).
+  bool running() const;
+  /// Writes the summary and commits the run directory; once, after the last step.
+  RunResult finish();
+  /// summary.json's content (after finish()).
+  const nlohmann::ordered_json& summary() const;
+  const TrackingRun& tracking() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
 
 }  // namespace canyon::cosim
