@@ -201,7 +201,8 @@ TEST(CoSimulation, EndOfTheLaneEndsTheRun) {
 }
 
 TEST(CosimCommand, UnknownKeyFailsWithMessageAndNoOutput) {
-  const std::filesystem::path out = std::filesystem::temp_directory_path() / "canyon_cmd_out";
+  const std::filesystem::path out =
+      std::filesystem::temp_directory_path() / ("canyon_cmd_out_" + std::to_string(::getpid()));
   std::filesystem::remove_all(out);
   const std::string cmd = std::string(COSIM_EXECUTABLE) + " run --config " + kDefaultIni +
                           " --set run.no_such_key=1 --out " + out.string() + " 2>" + out.string() +
@@ -216,7 +217,9 @@ TEST(CosimCommand, UnknownKeyFailsWithMessageAndNoOutput) {
 }
 
 TEST(CosimCommand, RunWritesRecordsAndConfig) {
-  const std::filesystem::path out = std::filesystem::temp_directory_path() / "canyon_cmd_run";
+  // Per process: another clone's suite may run at the same time and share /tmp.
+  const std::filesystem::path out =
+      std::filesystem::temp_directory_path() / ("canyon_cmd_run_" + std::to_string(::getpid()));
   std::filesystem::remove_all(out);
   const std::string cmd = std::string(COSIM_EXECUTABLE) + " run --config " + kDefaultIni +
                           " --set run.duration_s=0.5 --out " + out.string() + " >/dev/null";

@@ -2,6 +2,7 @@
 // file's truth matches a rerun of a trajectory from its own config_ini; bad arguments leave
 // nothing behind.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <cstdlib>
@@ -24,7 +25,8 @@ const std::string kIni = CANYON_SOURCE_DIR "/scenarios/urban_canyon/default.ini"
 constexpr int kSteps = 30;
 
 fs::path tempDir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / name;
+  // Per process: another clone's suite may run at the same time and share /tmp.
+  const fs::path d = fs::temp_directory_path() / (name + "_" + std::to_string(::getpid()));
   fs::remove_all(d);
   fs::create_directories(d);
   return d;

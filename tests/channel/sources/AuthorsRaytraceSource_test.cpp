@@ -9,6 +9,7 @@
 #include <vector>
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include "channel/radio/ArrayLayout.h"
 #include "channel/radio/Constants.h"
@@ -160,7 +161,9 @@ void writeLines(const std::string& path, const std::vector<std::string>& lines) 
 class DataCopy {
  public:
   explicit DataCopy(const std::string& name)
-      : dir_((std::filesystem::temp_directory_path() / ("canyon_ds1_" + name)).string()) {
+      : dir_((std::filesystem::temp_directory_path() /
+              ("canyon_ds1_" + name + "_" + std::to_string(::getpid())))
+                 .string()) {
     std::filesystem::remove_all(dir_);
     std::filesystem::create_directories(dir_);
     for (const char* f : kFiles) {
