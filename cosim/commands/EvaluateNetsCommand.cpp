@@ -17,6 +17,7 @@
 #include "channel/radio/Constants.h"
 #include "channel/radio/Ura.h"
 #include "cosim/commands/NetsDataset.h"
+#include "cosim/config/PlausibleRegion.h"
 #include "cosim/loop/RecordReplay.h"
 #include "cosim/records/OutputFile.h"
 #include "cosim/records/RunDirectory.h"
@@ -62,10 +63,11 @@ void runEvaluateNets(const EvaluateRequest& r, std::ostream& progress) {
          "vochat_valid,vochat_heading_deg,orientation_error_deg,prior_orientation_error_deg,"
          "ekf_orientation_error_deg,wls_vochat_err_m,"
          "wls_true_err_m,wls_none_err_m,ekf_err_m,vpchat_err_m,vpchat_or_ekf_err_m,ukf_err_m,nets_"
-         "ms,wls_position_dop,fused_err_m\n";
+         "ms,wls_position_dop,fused_err_m,fused_orientation_error_deg,crlb_position_m,crlb_heading_"
+         "deg\n";
   csv << std::setprecision(9);
-  std::vector<double> orient, orient_prior, orient_ekf, wls_vo, wls_true, wls_none, ekf, vpc,
-      vpc_ekf, ukf, fused, nets_ms;
+  std::vector<double> orient, orient_prior, orient_ekf, orient_fused, wls_vo, wls_true, wls_none,
+      ekf, vpc, vpc_ekf, ukf, fused, crlb_position, crlb_heading, nets_ms;
   int steps = 0;
   const auto err = [](bool ok, const Eigen::Vector2d& est, const Eigen::Vector2d& truth) {
     return ok ? (est - truth).norm() : std::numeric_limits<double>::quiet_NaN();
@@ -79,7 +81,9 @@ void runEvaluateNets(const EvaluateRequest& r, std::ostream& progress) {
     const std::vector<ReplayStep> replay = replayTrajectory(rec, chat, prior);
     // Evaluation-only references (truth is read here, by the harness, never by the tracker).
     const tracker::LocalizationGeometry geometry = geometryOfRecord(rec);
-    tracker::SingleShotLocalizer with_true(geometry), with_none(geometry);
+    tracker::SingleShotOptions reference;
+    reference.wls.plausible_region = plausibleRegionOf(configOfRecord(rec));
+    tracker::SingleShotLocalizer with_true(geometry, reference), with_none(geometry, reference);
     for (std::size_t i = 0; i < rec.steps.size(); ++i) {
       const TrajectoryStep& s = rec.steps[i];
       const ReplayStep& p = replay[i];
@@ -113,6 +117,16 @@ void runEvaluateNets(const EvaluateRequest& r, std::ostream& progress) {
       const double e_vp_ekf = p.vpchat_valid ? e_vp : e_ekf;
       const double e_ukf = err(s.ukf.valid, s.ukf.xy_m, s.true_xy_m);
       const double e_fused = err(p.fused_valid, p.fused_m, s.true_xy_m);
+      // The fused pose's heading on every step it gave one (it needs no history).
+      const double e_fused_heading =
+          p.fused_valid ? std::abs(radio::wrapToPi(p.fused_heading_rad - s.true_heading_rad)) / kDeg
+                        : std::numeric_limits<double>::quiet_NaN();
+      // The step's Cramer-Rao bound the dataset run recorded (metrics.crlb), truth side.
+      const bool bounded = s.crlb.computed && s.crlb.pose.valid;
+      const double b_position =
+          bounded ? s.crlb.pose.position_m : std::numeric_limits<double>::quiet_NaN();
+      const double b_heading =
+          bounded ? s.crlb.pose.heading_rad / kDeg : std::numeric_limits<double>::quiet_NaN();
       const auto keep = [](std::vector<double>* v, double x) {
         if (std::isfinite(x)) v->push_back(x);
       };
@@ -127,6 +141,9 @@ void runEvaluateNets(const EvaluateRequest& r, std::ostream& progress) {
       keep(&vpc_ekf, e_vp_ekf);
       keep(&ukf, e_ukf);
       keep(&fused, e_fused);
+      keep(&orient_fused, e_fused_heading);
+      keep(&crlb_position, b_position);
+      keep(&crlb_heading, b_heading);
       nets_ms.push_back(p.nets_ms);
       ++steps;
       csv << rec.index << ',' << s.step << ',' << s.time_s << ',' << s.true_xy_m.x() << ','
@@ -136,7 +153,8 @@ void runEvaluateNets(const EvaluateRequest& r, std::ostream& progress) {
           << cell(e_prior) << ',' << cell(e_ekf_heading) << ',' << cell(e_wls) << ','
           << cell(e_true) << ',' << cell(e_none) << ',' << cell(e_ekf) << ',' << cell(e_vp) << ','
           << cell(e_vp_ekf) << ',' << cell(e_ukf) << ',' << cell(p.nets_ms) << ','
-          << cell(p.wls_ok ? p.wls_position_dop : NAN) << ',' << cell(e_fused) << '\n';
+          << cell(p.wls_ok ? p.wls_position_dop : NAN) << ',' << cell(e_fused) << ','
+          << cell(e_fused_heading) << ',' << cell(b_position) << ',' << cell(b_heading) << '\n';
     }
     progress << "trajectory " << rec.index << ": " << rec.steps.size() << " steps\n";
   }
@@ -162,6 +180,7 @@ void runEvaluateNets(const EvaluateRequest& r, std::ostream& progress) {
   stat("orientation_error_deg", "vochat", orient);
   stat("orientation_error_deg", "road_direction_prior", orient_prior);
   stat("orientation_error_deg", "ekf", orient_ekf);
+  stat("orientation_error_deg", "fused", orient_fused);
   stat("position_error_m", "wls_vochat", wls_vo);
   stat("position_error_m", "wls_true_orientation", wls_true);
   stat("position_error_m", "wls_no_orientation", wls_none);
@@ -170,6 +189,8 @@ void runEvaluateNets(const EvaluateRequest& r, std::ostream& progress) {
   stat("position_error_m", "vpchat_else_ekf", vpc_ekf);
   stat("position_error_m", "ukf_dataset_run", ukf);
   stat("position_error_m", "fused", fused);
+  stat("crlb", "position_m", crlb_position);
+  stat("crlb", "heading_deg", crlb_heading);
   stat("timing_ms_per_step", "nets", nets_ms);
   writeFileAtomically(out.file("summary.json"), summaryFileText(summary) + "\n");
   out.commit();
@@ -189,6 +210,7 @@ void runEvaluateNets(const EvaluateRequest& r, std::ostream& progress) {
   line("orientation VO-ChAT [deg]", orient);
   line("orientation road dir. [deg]", orient_prior);
   line("orientation EKF [deg]", orient_ekf);
+  line("orientation fused [deg]", orient_fused);
   line("WLS, VO-ChAT heading [m]", wls_vo);
   line("WLS, true heading [m]", wls_true);
   line("WLS, no compensation [m]", wls_none);
@@ -197,6 +219,8 @@ void runEvaluateNets(const EvaluateRequest& r, std::ostream& progress) {
   line("VP-ChAT, else EKF [m]", vpc_ekf);
   line("UKF (dataset run) [m]", ukf);
   line("fused pose [m]", fused);
+  line("CRLB position [m]", crlb_position);
+  line("CRLB heading [deg]", crlb_heading);
   line("nets per step [ms]", nets_ms);
   progress << "wrote " << r.out_dir << "/steps.csv and summary.json\n";
 }

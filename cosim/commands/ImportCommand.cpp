@@ -7,6 +7,7 @@
 #include "channel/sources/AuthorsRaytraceSource.h"
 #include "cosim/commands/RunCommand.h"
 #include "cosim/config/ConfigSchema.h"
+#include "cosim/config/PlausibleRegion.h"
 #include "cosim/jobs/Interrupt.h"
 #include "cosim/jobs/ProgressLine.h"
 #include "cosim/loop/TrackingRun.h"
@@ -31,6 +32,20 @@ void runImport(const CosimConfig& requested, const ImportRequest& request, const
   CosimConfig config = requested;
   config.bs.position_world_m = recorded.bsPosition();
   const std::string effective_ini = makeConfigSchema(&config).effectiveIni();
+  // The receiver's plausible region is the configuration's map (the default scene's); an export
+  // of another map would have every fix rejected. Checked here, by the harness, on the export's
+  // poses (truth the receiver never reads).
+  const tracker::PlausibleRegion region = plausibleRegionOf(config);
+  for (int k = 0; k < recorded.numSnapshots(); ++k) {
+    const Eigen::Vector2d p = recorded.egoPose(k).center_world_m;
+    if (!region.contains(p))
+      throw ConfigError(
+          request.dir + ": the ego at snapshot " + std::to_string(k) + " (" +
+          std::to_string(p.x()) + ", " + std::to_string(p.y()) +
+          ") m is outside tracker.plausible_region_m = " + config.tracker.plausible_region_m +
+          " (the map of the configuration): give the export's scene with --config, "
+          "or --set tracker.plausible_region_m=XMIN,YMIN,XMAX,YMAX");
+  }
 
   RunDirectory dir(out.dir, out.overwrite);
   writeFileAtomically(dir.file("config.ini"), effective_ini + "\n# cosim import --format " +

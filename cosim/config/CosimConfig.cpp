@@ -8,6 +8,7 @@
 #include <cstdlib>
 #include <limits>
 
+#include "cosim/config/PlausibleRegion.h"
 #include "cosim/config/SeedSequence.h"
 #include "cosim/sumo/NetFile.h"
 #include "driver_model/LanePolyline.h"
@@ -302,6 +303,10 @@ ConfigSchema makeConfigSchema(CosimConfig* c) {
             "VP-ChAT model file (cosim train vp); empty: no position correction net");
   s.addBool("tracker.back_lobe_resolution", &c->tracker.back_lobe_resolution,
             "mirror paths an array receives through its back lobe (seen by the opposite array)");
+  s.addString("tracker.plausible_region_m", &c->tracker.plausible_region_m,
+              "where the vehicle centre can be, the gate of the WLS fix and the fused pose: auto "
+              "(the box of the net's lanes and the buildings, plus 10 m; the written config "
+              "gives the numbers) or XMIN,YMIN,XMAX,YMAX [m]");
 
   OdometryOptions& od = c->odometry;
   s.addBool("odometry.enabled", &od.enabled, "give the receiver odometer (and gyroscope) data");
@@ -339,6 +344,8 @@ CosimConfig loadCosimConfig(const std::string& ini_file, const std::vector<std::
   try {
     checkEgoOnRoad(config);
     checkSumoBinary(config);
+    // The map's plausible region, resolved once: config.ini and the records carry the numbers.
+    config.tracker.plausible_region_m = plausibleRegionText(plausibleRegionOf(config));
   } catch (const ConfigError& e) {
     throw ConfigError(where + ": " + e.what());
   }

@@ -38,6 +38,10 @@ struct TrackerLoopOptions {
   std::string vpchat_model;
   /// Mirror paths received through an array's back lobe (tracker/fmomp/BackLobeResolver.h).
   bool back_lobe_resolution = true;
+  /// Where the vehicle centre can be (the WLS's and the fused pose's plausibility gate):
+  /// "auto", the scenario's net and buildings plus a margin (cosim/config/PlausibleRegion.h), or
+  /// "XMIN,YMIN,XMAX,YMAX" in m. loadCosimConfig() resolves "auto" to the numbers.
+  std::string plausible_region_m = "auto";
 };
 
 /// [metrics]: truth-side evaluation the receiver never sees.

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "cosim/config/PlausibleRegion.h"
 #include "cosim/loop/ThreadCount.h"
 #include "tracker/common/Stopwatch.h"
 
@@ -22,11 +23,13 @@ tracker::ChannelTrackerOptions channelTrackerOptions(const CosimConfig& config) 
 tracker::ReceiverPipelineOptions receiverPipelineOptions(const CosimConfig& config) {
   tracker::ReceiverPipelineOptions o;
   o.road_direction_rad = kRoadDirectionRad;
+  o.plausible_region = plausibleRegionOf(config);
   o.ukf = config.tracker.ukf;
   o.fused = config.tracker.fused;
   // The receiver knows its sensors' data-sheet noise, not their realisations.
   o.ukf_options.odometer_speed_sd_mps = std::max(config.odometry.speed_sd_mps, 1e-3);
   o.ukf_options.gyro_sd_radps = std::max(config.odometry.gyro_sd_radps, 1e-4);
+  o.ekf_options.gyro_sd_radps = o.ukf_options.gyro_sd_radps;
   return o;
 }
 

@@ -10,6 +10,7 @@
 #include <utility>
 
 #include "cosim/config/ConfigSchema.h"
+#include "cosim/config/PlausibleRegion.h"
 #include "cosim/loop/ReceiverLoop.h"
 #include "cosim/records/TrackingCsv.h"
 
@@ -80,6 +81,7 @@ std::vector<ReplayStep> replayTrajectory(const TrajectoryRecord& record,
   const CosimConfig config = configOfRecord(record);
   tracker::ReceiverPipelineOptions options;
   options.road_direction_rad = prior_heading_rad;
+  options.plausible_region = plausibleRegionOf(config);
   options.ukf = false;  // evaluate-nets reads the dataset run's UKF
   tracker::ReceiverPipeline pipeline(tracker::LocalizationGeometry{config.bs, config.ego_arrays},
                                      options, &chat);

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <limits>
 #include <sstream>
 
 #include "cosim/config/ConfigSchema.h"
@@ -47,6 +48,36 @@ std::vector<NetLane> readNetLanes(const std::string& net_file, const std::string
     return lanes;
   }
   throw ConfigError("scenario.edge_id = '" + edge + "': no such edge in " + net_file);
+}
+
+void readNetBounds(const std::string& net_file, Eigen::Vector2d* min_m, Eigen::Vector2d* max_m) {
+  tinyxml2::XMLDocument doc;
+  if (doc.LoadFile(net_file.c_str()) != tinyxml2::XML_SUCCESS)
+    throw ConfigError(net_file + ": cannot read the SUMO network (" + std::string(doc.ErrorStr()) +
+                      ")");
+  const tinyxml2::XMLElement* net = doc.FirstChildElement("net");
+  if (!net) throw ConfigError(net_file + ": not a SUMO network (no <net>)");
+  Eigen::Vector2d lo = Eigen::Vector2d::Constant(std::numeric_limits<double>::infinity());
+  Eigen::Vector2d hi = -lo;
+  for (const tinyxml2::XMLElement* e = net->FirstChildElement("edge"); e;
+       e = e->NextSiblingElement("edge"))
+    for (const tinyxml2::XMLElement* l = e->FirstChildElement("lane"); l;
+         l = l->NextSiblingElement("lane")) {
+      std::istringstream shape(l->Attribute("shape") ? l->Attribute("shape") : "");
+      for (std::string point; shape >> point;) {
+        double x = 0, y = 0;
+        if (std::sscanf(point.c_str(), "%lf,%lf", &x, &y) != 2)
+          throw ConfigError(net_file + ": lane '" +
+                            std::string(l->Attribute("id") ? l->Attribute("id") : "?") +
+                            "': malformed shape point '" + point + "'");
+        lo = lo.cwiseMin(Eigen::Vector2d(x, y));
+        hi = hi.cwiseMax(Eigen::Vector2d(x, y));
+      }
+    }
+  if (!(lo.array() <= hi.array()).all())
+    throw ConfigError(net_file + ": the network has no lane with a shape");
+  *min_m = lo;
+  *max_m = hi;
 }
 
 NetLane readNetLane(const std::string& net_file, const std::string& edge, int lane) {

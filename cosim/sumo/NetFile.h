@@ -20,6 +20,11 @@ struct NetLane {
 /// the edge) when it cannot be read, the edge is missing or a lane's shape is malformed.
 std::vector<NetLane> readNetLanes(const std::string& net_file, const std::string& edge);
 
+/// Bounding box of every lane shape of every edge of `net_file` (internal junction lanes
+/// included), world metres: the extent of the road network. Throws ConfigError naming the file
+/// when it cannot be read or has no lane.
+void readNetBounds(const std::string& net_file, Eigen::Vector2d* min_m, Eigen::Vector2d* max_m);
+
 /// Lane `lane` of that edge; ConfigError naming ego.lane and the allowed range if absent.
 NetLane readNetLane(const std::string& net_file, const std::string& edge, int lane);
 

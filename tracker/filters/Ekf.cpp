@@ -42,7 +42,13 @@ bool EkfOptions::IsValid(std::string* why) const {
     return fail(why, "accel_sd_mps2", accel_sd_mps2, "finite and > 0 (m/s^2)");
   if (!positiveFinite(yaw_rate_sd_radps))
     return fail(why, "yaw_rate_sd_radps", yaw_rate_sd_radps, "finite and > 0 (rad/s)");
+  if (!positiveFinite(gyro_sd_radps))
+    return fail(why, "gyro_sd_radps", gyro_sd_radps, "finite and > 0 (rad/s)");
   if (!positiveFinite(fix_sd_m)) return fail(why, "fix_sd_m", fix_sd_m, "finite and > 0 (m)");
+  if (!positiveFinite(fix_row_sd_m))
+    return fail(why, "fix_row_sd_m", fix_row_sd_m, "finite and > 0 (m)");
+  if (!positiveFinite(heading_sd_rad))
+    return fail(why, "heading_sd_rad", heading_sd_rad, "finite and > 0 (rad)");
   if (!(gate_probability > 0.0 && gate_probability <= 1.0))
     return fail(why, "gate_probability", gate_probability, "in (0, 1]");
   if (max_consecutive_rejections < 1)
@@ -99,14 +105,16 @@ Eigen::Matrix<double, 4, 2> ekfNoiseJacobian(const EkfState& s, double dt_s) {
   return g;
 }
 
-void PoseEkf::predict(double dt_s) {
+void PoseEkf::predict(double dt_s, double yaw_rate_radps) {
   if (!initialized_ || !(dt_s > 0.0)) return;
+  const bool gyro = std::isfinite(yaw_rate_radps);
   const EkfCovariance f = ekfMotionJacobian(x_, dt_s);
   const Eigen::Matrix<double, 4, 2> g = ekfNoiseJacobian(x_, dt_s);
   x_ = ekfMotion(x_, dt_s);
+  if (gyro) x_(3) = radio::wrapToPi(x_(3) + yaw_rate_radps * dt_s);  // varpi' = varpi + w_g dt
   // P' = F P F^T + G diag(sigma_a^2, sigma_w^2) G^T
-  const Eigen::Vector2d q(options_.accel_sd_mps2 * options_.accel_sd_mps2,
-                          options_.yaw_rate_sd_radps * options_.yaw_rate_sd_radps);
+  const double sigma_w = gyro ? options_.gyro_sd_radps : options_.yaw_rate_sd_radps;
+  const Eigen::Vector2d q(options_.accel_sd_mps2 * options_.accel_sd_mps2, sigma_w * sigma_w);
   p_ = f * p_ * f.transpose() + g * q.asDiagonal() * g.transpose();
   p_ = 0.5 * (p_ + p_.transpose());
 }
@@ -150,6 +158,34 @@ EkfUpdateStatus PoseEkf::update(const Eigen::Vector2d& fix_m, const Eigen::Matri
   ikh.leftCols<2>() -= k;
   p_ = ikh * p_ * ikh.transpose() + k * fix_covariance * k.transpose();
   p_ = 0.5 * (p_ + p_.transpose());
+  return EkfUpdateStatus::kAccepted;
+}
+
+namespace {
+/// Scalar update of state component `i` with z = s_i + n, n ~ N(0, r) (Joseph form).
+void scalarUpdate(int i, double innovation, double r, EkfState* x, EkfCovariance* p) {
+  const double s = (*p)(i, i) + r;
+  const Eigen::Matrix<double, 4, 1> k = p->col(i) / s;
+  *x += k * innovation;
+  EkfCovariance ikh = EkfCovariance::Identity();
+  ikh.col(i) -= k;
+  *p = ikh * *p * ikh.transpose() + r * k * k.transpose();
+  *p = 0.5 * (*p + p->transpose());
+}
+}  // namespace
+
+EkfUpdateStatus PoseEkf::updateHeading(double heading_rad, double sd_rad) {
+  if (!initialized_) return EkfUpdateStatus::kNotInitialised;
+  if (!std::isfinite(heading_rad) || !positiveFinite(sd_rad)) return EkfUpdateStatus::kBadInput;
+  scalarUpdate(3, radio::wrapToPi(heading_rad - x_(3)), sd_rad * sd_rad, &x_, &p_);
+  x_(3) = radio::wrapToPi(x_(3));
+  return EkfUpdateStatus::kAccepted;
+}
+
+EkfUpdateStatus PoseEkf::updateSpeed(double speed_mps, double sd_mps) {
+  if (!initialized_) return EkfUpdateStatus::kNotInitialised;
+  if (!std::isfinite(speed_mps) || !positiveFinite(sd_mps)) return EkfUpdateStatus::kBadInput;
+  scalarUpdate(2, speed_mps - x_(2), sd_mps * sd_mps, &x_, &p_);
   return EkfUpdateStatus::kAccepted;
 }
 

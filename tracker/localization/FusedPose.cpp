@@ -56,14 +56,7 @@ bool FusedPoseOptions::IsValid(std::string* why) const {
   if (min_paths < 1) return failOption(why, kType, "min_paths", min_paths, ">= 1");
   if (!(max_position_sd_m > 0.0))
     return failOption(why, kType, "max_position_sd_m", max_position_sd_m, "> 0 (m; inf: off)");
-  for (int i = 0; i < 2; ++i) {
-    if (!std::isfinite(plausible_min_m[i]))
-      return failOption(why, kType, "plausible_min_m", plausible_min_m[i], "finite (m)");
-    if (!(std::isfinite(plausible_max_m[i]) && plausible_max_m[i] > plausible_min_m[i]))
-      return failOption(why, kType, "plausible_max_m", plausible_max_m[i],
-                        "finite and > plausible_min_m (m)");
-  }
-  return true;
+  return plausible_region.IsValid(why, kType);
 }
 
 double FusedPoseEstimate::position_sd_m() const {
@@ -421,8 +414,7 @@ FusedPoseEstimate FusedPoseEstimator::solve(const std::vector<LocalizationPath>&
     summary.reason = "position sd above max_position_sd_m";
     return out;
   }
-  if ((out.position_m.array() < options_.plausible_min_m.array()).any() ||
-      (out.position_m.array() > options_.plausible_max_m.array()).any()) {
+  if (!options_.plausible_region.contains(out.position_m)) {
     summary.reason = "position outside the plausible region";
     return out;
   }

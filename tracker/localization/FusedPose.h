@@ -48,9 +48,8 @@ struct FusedPoseOptions {
   int min_paths = 2;                   ///< fewer usable paths: no estimate, >= 1
   /// Largest accepted sqrt(trace) of the position covariance, m, > 0 (inf: off).
   double max_position_sd_m = 5.0;
-  /// Plausible region of the vehicle centre, m (as WlsOptions).
-  Eigen::Vector2d plausible_min_m{-13.0, -123.0};
-  Eigen::Vector2d plausible_max_m{231.0, 85.0};
+  /// Plausible region of the vehicle centre, the map's (as WlsOptions). Default: no gate.
+  PlausibleRegion plausible_region;
 
   bool IsValid(std::string* why) const;
 };

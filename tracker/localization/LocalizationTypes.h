@@ -1,6 +1,8 @@
 #pragma once
 
 #include <cmath>
+#include <limits>
+#include <string>
 #include <vector>
 
 #include <Eigen/Core>
@@ -39,6 +41,31 @@ struct LocalizationGeometry {
   radio::EgoArrayLayout ego;  ///< array offsets / yaws in the vehicle frame, h_v
   double bsHeight_m() const { return bs.position_world_m.z(); }  ///< [r_B]_3
   double egoHeight_m() const { return ego.height_m; }            ///< h_v
+};
+
+/// Where the vehicle centre can be: an axis-aligned box of the world plane, m. A fact of the
+/// map (the scenario derives it from its net and buildings, cosim/config/PlausibleRegion.h),
+/// never a literal of the receiver. Default: the whole plane (no gate).
+struct PlausibleRegion {
+  Eigen::Vector2d min_m = Eigen::Vector2d::Constant(-std::numeric_limits<double>::infinity());
+  Eigen::Vector2d max_m = Eigen::Vector2d::Constant(std::numeric_limits<double>::infinity());
+
+  bool contains(const Eigen::Vector2d& p) const {
+    return (p.array() >= min_m.array()).all() && (p.array() <= max_m.array()).all();
+  }
+  /// No NaN, min_m < max_m in both coordinates (infinite bounds allowed). `type` names the
+  /// options struct in the message.
+  bool IsValid(std::string* why, const char* type = "PlausibleRegion") const {
+    if (!min_m.array().isNaN().any() && !max_m.array().isNaN().any() &&
+        (min_m.array() < max_m.array()).all())
+      return true;
+    if (why != nullptr)
+      *why = std::string(type) +
+             "::plausible_region must have min_m < max_m in x and y, no NaN (m); is (" +
+             std::to_string(min_m.x()) + ", " + std::to_string(min_m.y()) + ")..(" +
+             std::to_string(max_m.x()) + ", " + std::to_string(max_m.y()) + ")";
+    return false;
+  }
 };
 
 /// Unit vector [cos(el) cos(az), cos(el) sin(az), sin(el)] of a global direction

@@ -71,11 +71,7 @@ bool WlsOptions::IsValid(std::string* why) const {
     return detail::failOption(why, kP, "max_outlier_removals", max_outlier_removals, ">= 0");
   if (!(max_residual_rms_m > 0.0))
     return detail::failOption(why, kP, "max_residual_rms_m", max_residual_rms_m, "> 0 (m) or inf");
-  if (!(plausible_min_m.allFinite() && plausible_max_m.allFinite() &&
-        (plausible_max_m - plausible_min_m).minCoeff() > 0.0)) {
-    if (why != nullptr) *why = "WlsOptions::plausible_min_m/max_m must be finite, min < max";
-    return false;
-  }
+  if (!plausible_region.IsValid(why, kP)) return false;
   if (!(std::isfinite(max_abs_c_t_off_m) && max_abs_c_t_off_m > 0.0))
     return detail::failOption(why, kP, "max_abs_c_t_off_m", max_abs_c_t_off_m,
                               "finite and > 0 (m)");
@@ -220,6 +216,7 @@ WlsFix WlsLocalizer::solve(const std::vector<GlobalPath>& selected) const {
       const Eigen::MatrixXd g = svd.matrixV() * sv.cwiseInverse().asDiagonal() *
                                 svd.matrixU().transpose() * row_w.asDiagonal();
       fix.position_dop = std::sqrt(g.topRows<2>().squaredNorm());
+      fix.position_covariance_unit = g.topRows<2>() * g.topRows<2>().transpose();
     }
     fix.num_paths = num_paths;
     fix.num_unknowns = n;
@@ -240,8 +237,7 @@ WlsFix WlsLocalizer::solve(const std::vector<GlobalPath>& selected) const {
       return fix;
     }
     if (!position.allFinite() || !std::isfinite(c_t_off) ||
-        (position - options_.plausible_min_m).minCoeff() < 0.0 ||
-        (options_.plausible_max_m - position).minCoeff() < 0.0) {
+        !options_.plausible_region.contains(position)) {
       std::ostringstream os;
       os << "fix (" << position.x() << ", " << position.y() << ") outside the plausible region";
       fix.status = WlsStatus::kImplausible;
@@ -392,6 +388,7 @@ SingleShotResult SingleShotLocalizer::step(double time_s,
   } else if (clock_.initialised() && ++no_fix_streak_ >= options_.reacquire_after_no_fix) {
     reset();  // the next step re-acquires the clock offset
   }
+  out.clock_confirmed = out.fix.ok() && consistent_fixes_ >= options_.clock_confirm_fixes;
   return out;
 }
 

@@ -77,9 +77,9 @@ struct WlsOptions {
   int max_outlier_removals = 3;  ///< paths removed at most per solve, >= 0
   /// RMS of the per-path residuals above which the fix is kInconsistent, m, > 0 (inf: off).
   double max_residual_rms_m = 10.0;
-  /// Plausible region of the vehicle centre, m (default: the scene box of the paper's canyon).
-  Eigen::Vector2d plausible_min_m{-13.0, -123.0};
-  Eigen::Vector2d plausible_max_m{231.0, 85.0};
+  /// Plausible region of the vehicle centre (a fix outside is kImplausible): the map's, set by
+  /// the scenario (ReceiverPipelineOptions::plausible_region). Default: no gate.
+  PlausibleRegion plausible_region;
   /// Largest plausible |v_c t_off|, m, > 0 (3 km = 10 us of receiver clock error).
   double max_abs_c_t_off_m = 3000.0;
 
@@ -110,6 +110,12 @@ struct WlsFix {
   /// (sqrt of the trace of the position block of the estimator's covariance for unit row
   /// noise), the WLS's geometry; NaN when not solved.
   double position_dop = std::numeric_limits<double>::quiet_NaN();
+  /// The position block of that covariance (its trace is position_dop^2), m^2 per m^2 of row
+  /// noise: the fix's error shape. Along the BS direction it is long, where the position and
+  /// v_c t_off trade off (four roof arrays see the BS in almost one direction). NaN when not
+  /// solved.
+  Eigen::Matrix2d position_covariance_unit =
+      Eigen::Matrix2d::Constant(std::numeric_limits<double>::quiet_NaN());
   int num_paths = 0;  ///< paths in the final system
   int num_unknowns = 0;
   std::vector<WlsPathUse> used;        ///< the final system's paths
@@ -192,6 +198,11 @@ struct SingleShotResult {
   double height_rule_c_t_off_m = std::numeric_limits<double>::quiet_NaN();
   double heading_used_rad = 0.0;
   PathSelection selection;  ///< of the final pass
+  /// The fix is kOk and its clock is confirmed: at least clock_confirm_fixes fixes since the
+  /// (re-)acquisition agreed with the predicted clock. An initial-access fix is not: its clock
+  /// may come from a reflection taken for the LOS, the fix then tens of metres off (a filter
+  /// started there with a 1 m prior gates out every later measurement).
+  bool clock_confirmed = false;
 };
 
 class SingleShotLocalizer {

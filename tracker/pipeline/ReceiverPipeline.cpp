@@ -1,5 +1,6 @@
 #include "tracker/pipeline/ReceiverPipeline.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -21,13 +22,26 @@ bool ReceiverPipelineOptions::IsValid(std::string* why) const {
   if (!(fused_restart_after_s >= 0.0))
     return detail::failOption(why, "ReceiverPipelineOptions", "fused_restart_after_s",
                               fused_restart_after_s, ">= 0 (s)");
-  return ukf_options.IsValid(why) && fused_options.IsValid(why);
+  return plausible_region.IsValid(why, "ReceiverPipelineOptions") && ekf_options.IsValid(why) &&
+         ukf_options.IsValid(why) && fused_options.IsValid(why);
 }
 
 namespace {
 const ReceiverPipelineOptions& checked(const ReceiverPipelineOptions& options) {
   detail::requireValid(options, "ReceiverPipeline");
   return options;
+}
+
+SingleShotOptions singleShotOptions(const ReceiverPipelineOptions& options) {
+  SingleShotOptions o;
+  o.wls.plausible_region = options.plausible_region;
+  return o;
+}
+
+FusedPoseOptions fusedOptions(const ReceiverPipelineOptions& options) {
+  FusedPoseOptions o = options.fused_options;
+  o.plausible_region = options.plausible_region;
+  return o;
 }
 }  // namespace
 
@@ -36,8 +50,8 @@ ReceiverPipeline::ReceiverPipeline(const LocalizationGeometry& geometry,
     : geometry_(geometry),
       options_(checked(options)),
       chat_(chat),
-      wls_(geometry),
-      fused_(geometry, options_.fused_options) {
+      wls_(geometry, singleShotOptions(options_)),
+      fused_(geometry, fusedOptions(options_)) {
   if (chat_ && chat_->positionFix() == nets::VpChatFix::kFused && !options_.fused)
     throw std::invalid_argument(
         "ReceiverPipelineOptions::fused is false, but the VP-ChAT model corrects the fused pose "
@@ -48,7 +62,7 @@ ReceiverPipeline::ReceiverPipeline(const LocalizationGeometry& geometry,
 void ReceiverPipeline::reset() {
   if (chat_) chat_->reset();
   wls_.reset();
-  ekf_ = PoseEkf();
+  ekf_ = PoseEkf(options_.ekf_options);
   ukf_.reset();
   if (options_.ukf) ukf_.emplace(geometry_, options_.ukf_options);
   last_time_s_.reset();
@@ -83,16 +97,42 @@ OrientationInput ReceiverPipeline::orientationStep(const ReceiverInput& input) {
   return compensation;
 }
 
-void ReceiverPipeline::ekfStep(double time_s) {
-  if (last_time_s_ && ekf_.initialized()) ekf_.predict(time_s - *last_time_s_);
+void ReceiverPipeline::ekfStep(const ReceiverInput& input, const SingleShotResult& fix) {
+  const EkfOptions& o = options_.ekf_options;
+  const Odometry& odo = input.odometry;
+  const double yaw_rate = o.use_odometry && odo.yaw_rate_radps
+                              ? *odo.yaw_rate_radps
+                              : std::numeric_limits<double>::quiet_NaN();
+  if (last_time_s_ && ekf_.initialized()) ekf_.predict(input.time_s - *last_time_s_, yaw_rate);
+  const bool heading = o.use_heading && chat_ && out_.vochat_valid;
   if (out_.wls_ok) {
+    // The fix's own covariance (its error shape), else the isotropic fix_sd.
+    const Eigen::Matrix2d unit = fix.fix.position_covariance_unit;
+    const Eigen::Matrix2d r =
+        unit.allFinite() ? Eigen::Matrix2d(o.fix_row_sd_m * o.fix_row_sd_m * unit)
+                         : Eigen::Matrix2d(o.fix_sd_m * o.fix_sd_m * Eigen::Matrix2d::Identity());
     if (!ekf_.initialized()) {
+      // Started, as the UKF, at the first fix whose clock is confirmed (an initial-access fix may
+      // be tens of metres off). Heading: VO-ChAT's when it ran, else the road's; speed: the
+      // odometer's when there is one.
+      if (!fix.clock_confirmed) return;
       EkfPrior prior;
-      prior.heading_rad = options_.road_direction_rad;
+      prior.position_sd_m = std::sqrt(std::max(r.trace(), 1e-6));
+      prior.heading_rad = heading ? out_.vochat_heading_rad : options_.road_direction_rad;
+      if (o.use_odometry && odo.speed_mps) {
+        prior.speed_mps = *odo.speed_mps;
+        prior.speed_sd_mps = odo.speed_sd_mps.value_or(options_.ukf_options.odometer_speed_sd_mps);
+      }
       ekf_.initialize(out_.wls_m, prior);
     } else {
-      ekf_.update(out_.wls_m);
+      ekf_.update(out_.wls_m, r);
     }
+  }
+  if (ekf_.initialized()) {
+    if (heading) ekf_.updateHeading(out_.vochat_heading_rad, o.heading_sd_rad);
+    if (o.use_odometry && odo.speed_mps)
+      ekf_.updateSpeed(*odo.speed_mps,
+                       odo.speed_sd_mps.value_or(options_.ukf_options.odometer_speed_sd_mps));
   }
   out_.ekf_valid = ekf_.initialized();
   if (out_.ekf_valid) {
@@ -102,18 +142,21 @@ void ReceiverPipeline::ekfStep(double time_s) {
 }
 
 void ReceiverPipeline::ukfStep(const ReceiverInput& input,
-                               const std::vector<LocalizationPath>& paths, double c_t_off_m) {
-  // Paths (not fixes) and odometry; started at the first WLS fix with the road's direction as
-  // the heading prior and the fix's clock offset.
+                               const std::vector<LocalizationPath>& paths,
+                               const SingleShotResult& fix) {
+  // Paths (not fixes) and odometry; started at the first WLS fix whose clock is confirmed, with
+  // the road's direction as the heading prior and the fix's clock offset. An initial-access fix
+  // can be tens of metres off (its clock from a reflection taken for the LOS); started there
+  // with a 1 m prior, the UKF gates out every path after it and stays off.
   if (ukf_->initialized()) {
     ukf_->predict(last_time_s_ ? input.time_s - *last_time_s_ : 0.0, input.odometry);
     ukf_->updateOdometry(input.odometry);
     ukf_->updatePaths(paths);
-  } else if (out_.wls_ok) {
+  } else if (out_.wls_ok && fix.clock_confirmed) {
     UkfPrior prior;
     prior.position_m = out_.wls_m;
     prior.heading_rad = options_.road_direction_rad;
-    prior.c_t_off_m = c_t_off_m;
+    prior.c_t_off_m = fix.fix.c_t_off_m;
     if (input.odometry.speed_mps) {
       prior.speed_mps = *input.odometry.speed_mps;
       prior.speed_sd_mps = options_.ukf_prior_speed_sd_mps;
@@ -190,8 +233,8 @@ const ReceiverOutput& ReceiverPipeline::step(const ReceiverInput& input) {
   out_.wls_m = fix.fix.position_m;
   out_.wls_position_dop = fix.fix.position_dop;
   out_.clock_error_s = fix.fix.clock_error_s;
-  ekfStep(input.time_s);
-  if (ukf_) ukfStep(input, paths, fix.fix.c_t_off_m);
+  ekfStep(input, fix);
+  if (ukf_) ukfStep(input, paths, fix);
   if (options_.fused) fusedStep(input, paths, fix);
   last_time_s_ = input.time_s;
   out_.localization_ms += msSince(t0);

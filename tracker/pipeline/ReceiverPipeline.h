@@ -19,13 +19,15 @@
 //   1. orientation: VO-ChAT's heading (Sec. III-B, eq. (26)), or the mode's heading;
 //   2. AoA compensation with that heading and the single-shot WLS fix (Sec. III-C,
 //      eqs. (geo_formu)-(loc_WLS));
-//   3. the EKF over the fixes (constant turn rate and velocity; a baseline of Sec. IV-C);
+//   3. the EKF baseline of Sec. IV-C over the fixes, VO-ChAT's heading and the odometry (Ekf.h);
 //   4. VP-ChAT's correction of the fix (Sec. III-D, eq. (34) and the r~ = r^ + dr^ after it);
-//   5. the UKF baseline of Bader et al. on the paths and the odometry;
+//   5. the UKF baseline of Bader et al. on the paths and the odometry, started at the first fix
+//      whose clock the WLS confirmed (SingleShotResult::clock_confirmed);
 //   6. the fused model-based pose (FusedPose.h; not in the paper): position, heading and clock
 //      from the paths of all four arrays by robust nonlinear least squares.
 // Its input is F-MOMP's output per array (Z, detected rows, selected array), the time and the
-// odometry; its only prior knowledge is the map's road direction. The closed loop
+// odometry; its only prior knowledge of the map is the road direction and the plausible region
+// of the vehicle (both configuration, set by the scenario). The closed loop
 // (cosim/loop/ReceiverLoop) feeds it live estimates, the training replay and the tests feed it
 // the estimates stored in records.h5: one chain, so a replay reproduces the run.
 namespace canyon::tracker {
@@ -35,6 +37,13 @@ struct ReceiverPipelineOptions {
   /// VO-ChAT's prior before its first output, the EKF's and the UKF's initial heading and the
   /// nominal heading of OrientationMode::kNone. Finite. Default: the scenarios' road along +x.
   double road_direction_rad = 0.0;
+  /// Where the vehicle can be, a map fact (the scenario's net and buildings with a margin,
+  /// cosim/config/PlausibleRegion.h): the plausibility gate of the WLS fix and of the fused
+  /// pose. The pipeline sets it into both estimators' options (it replaces
+  /// fused_options.plausible_region). Default: no gate.
+  PlausibleRegion plausible_region;
+  /// The EKF's options (its gyroscope noise the data sheet's, set by the loop).
+  EkfOptions ekf_options;
   bool ukf = true;  ///< run the UKF baseline
   /// The UKF's options (the receiver knows its sensors' data-sheet noise).
   UkfOptions ukf_options;
@@ -123,9 +132,9 @@ class ReceiverPipeline {
  private:
   /// Step 1: VO-ChAT's heading and the compensation it implies.
   OrientationInput orientationStep(const ReceiverInput& input);
-  void ekfStep(double time_s);
+  void ekfStep(const ReceiverInput& input, const SingleShotResult& fix);
   void ukfStep(const ReceiverInput& input, const std::vector<LocalizationPath>& paths,
-               double c_t_off_m);
+               const SingleShotResult& fix);
   void fusedStep(const ReceiverInput& input, const std::vector<LocalizationPath>& paths,
                  const SingleShotResult& fix);
 

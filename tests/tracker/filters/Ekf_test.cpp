@@ -67,6 +67,66 @@ TEST(PoseEkf, ConvergesOnConstantVelocityTrack) {
               sum_err / count);
 }
 
+// The paper's single-shot pose (fix and VO-ChAT heading) with the odometer and gyroscope: on a
+// curving track the heading error is the heading measurement's, not the fixes' (1 m fixes at
+// 100 Hz give about a degree), and the position error shrinks with the known speed.
+TEST(PoseEkf, HeadingSpeedAndGyroMeasurementsTightenTheTrack) {
+  const double dt = 0.01, v = 16.7, yaw_rate = 0.05;
+  const auto run = [&](bool with_sensors, double* pos_err, double* head_err) {
+    std::mt19937_64 rng(11);
+    std::normal_distribution<double> n(0.0, 1.0);
+    PoseEkf ekf{EkfOptions{}};
+    EkfState truth;
+    truth << 20.0, -1.75, v, 0.0;
+    EkfPrior prior;
+    prior.speed_mps = with_sensors ? v : 0.0;
+    prior.speed_sd_mps = with_sensors ? 0.1 : 10.0;
+    ekf.initialize(truth.head<2>() + Eigen::Vector2d(n(rng), n(rng)), prior);
+    double sp = 0.0, sh = 0.0;
+    int count = 0;
+    for (int k = 1; k <= 400; ++k) {
+      truth = propagate(truth, dt, 0.0, yaw_rate);
+      ekf.predict(dt, with_sensors ? yaw_rate + 0.01 * n(rng) : std::nan(""));
+      ekf.update(truth.head<2>() + Eigen::Vector2d(n(rng), n(rng)));
+      if (with_sensors) {
+        EXPECT_EQ(ekf.updateHeading(truth(3) + degToRad(0.3) * n(rng), degToRad(0.3)),
+                  EkfUpdateStatus::kAccepted);
+        EXPECT_EQ(ekf.updateSpeed(v + 0.1 * n(rng), 0.1), EkfUpdateStatus::kAccepted);
+      }
+      if (k > 200) {
+        sp += (ekf.position() - truth.head<2>()).norm();
+        sh += std::abs(radio::wrapToPi(ekf.heading() - truth(3)));
+        ++count;
+      }
+    }
+    *pos_err = sp / count;
+    *head_err = radToDeg(sh / count);
+  };
+  double p0 = 0, h0 = 0, p1 = 0, h1 = 0;
+  run(false, &p0, &h0);
+  run(true, &p1, &h1);
+  EXPECT_LT(h1, 0.2);     // deg: the heading measurement's 0.3 deg sigma, averaged by the gyro
+  EXPECT_GT(h0, 3 * h1);  // from the fixes alone
+  EXPECT_LT(p1, 0.75 * p0);
+  std::printf(
+      "[ report ] EKF curve, fixes only: %.3f m, %.3f deg; with heading, speed, gyro: "
+      "%.3f m, %.3f deg\n",
+      p0, h0, p1, h1);
+  // Bad inputs are refused, the state unchanged.
+  PoseEkf ekf{EkfOptions{}};
+  EXPECT_EQ(ekf.updateHeading(0.0, 0.01), EkfUpdateStatus::kNotInitialised);
+  ekf.initialize(Eigen::Vector2d(1.0, 2.0), EkfPrior{});
+  EXPECT_EQ(ekf.updateSpeed(std::nan(""), 0.1), EkfUpdateStatus::kBadInput);
+  EXPECT_EQ(ekf.updateHeading(0.1, 0.0), EkfUpdateStatus::kBadInput);
+  // A heading innovation across +-pi is wrapped: 179 deg measured at -179 deg moves 2 deg.
+  PoseEkf wrap{EkfOptions{}};
+  EkfPrior at;
+  at.heading_rad = degToRad(-179.0);
+  wrap.initialize(Eigen::Vector2d::Zero(), at);
+  wrap.updateHeading(degToRad(179.0), 1e-6);
+  EXPECT_NEAR(std::abs(radToDeg(wrap.heading())), 179.0, 1e-3);
+}
+
 TEST(PoseEkf, NeesWithinChiSquareBounds) {
   constexpr int kRuns = 100, kSteps = 300;
   const double dt = 0.01;
@@ -216,6 +276,15 @@ TEST(PoseEkf, BadOptionsThrowNamingTheField) {
     ADD_FAILURE() << "bad options must throw";
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("fix_sd_m"), std::string::npos) << e.what();
+  }
+  for (const char* field : {"fix_row_sd_m", "heading_sd_rad", "gyro_sd_radps"}) {
+    EkfOptions b;
+    if (std::string(field) == "fix_row_sd_m") b.fix_row_sd_m = 0.0;
+    if (std::string(field) == "heading_sd_rad") b.heading_sd_rad = std::nan("");
+    if (std::string(field) == "gyro_sd_radps") b.gyro_sd_radps = -1.0;
+    std::string why;
+    EXPECT_FALSE(b.IsValid(&why));
+    EXPECT_NE(why.find(field), std::string::npos) << why;
   }
 }
 

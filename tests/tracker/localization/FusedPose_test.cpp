@@ -80,6 +80,21 @@ Eigen::Matrix<double, 5, N> numericalJacobian(const F& f, const Eigen::Matrix<do
   return j;
 }
 
+TEST(FusedPose, AnEstimateOutsideThePlausibleRegionIsNone) {
+  const LocalizationGeometry g;
+  const Pose pose = kPoses[0];
+  const std::vector<LocalizationPath> paths =
+      firstOrderPaths(g, pose.centre, pose.heading, kClockError, true, nullptr, nullptr);
+  FusedPoseOptions o;
+  o.plausible_region.min_m = pose.centre + Eigen::Vector2d(1.0, -10.0);  // ends 1 m ahead
+  o.plausible_region.max_m = pose.centre + Eigen::Vector2d(50.0, 10.0);
+  const FusedPoseEstimate e = FusedPoseEstimator(g, o).solve(paths, perturbedStart(pose));
+  EXPECT_FALSE(e.valid);
+  EXPECT_NE(e.summary.reason.find("plausible region"), std::string::npos) << e.summary.reason;
+  o.plausible_region.min_m.x() -= 2.0;  // now holds the pose
+  EXPECT_TRUE(FusedPoseEstimator(g, o).solve(paths, perturbedStart(pose)).valid);
+}
+
 TEST(FusedPose, JacobiansMatchCentralDifferences) {
   const LocalizationGeometry g;
   const FusedSigmas sigmas;
@@ -262,8 +277,12 @@ TEST(FusedPose, OptionErrorsNameTheField) {
   o.los_angle_tolerance_rad = 2.0;
   EXPECT_NE(message(o).find("los_angle_tolerance_rad"), std::string::npos);
   o = {};
-  o.plausible_max_m.x() = -100.0;
-  EXPECT_NE(message(o).find("plausible_max_m"), std::string::npos);
+  o.plausible_region.min_m.x() = 10.0;
+  o.plausible_region.max_m.x() = 10.0;  // empty
+  EXPECT_NE(message(o).find("FusedPoseOptions::plausible_region"), std::string::npos);
+  o = {};
+  o.plausible_region.min_m.y() = std::nan("");
+  EXPECT_NE(message(o).find("plausible_region"), std::string::npos);
   EXPECT_TRUE(FusedPoseOptions{}.IsValid(nullptr));
 }
 

@@ -228,11 +228,13 @@ TEST(WlsLocalizer, DegenerateInputsGiveNoFixWithReason) {
   // A fix outside the plausible region.
   {
     WlsOptions o;
-    o.plausible_min_m = Eigen::Vector2d(0, 0);
-    o.plausible_max_m = Eigen::Vector2d(50, 50);
+    o.plausible_region.min_m = Eigen::Vector2d(0, 0);
+    o.plausible_region.max_m = Eigen::Vector2d(50, 50);
     const WlsFix fix = WlsLocalizer(g, o).solve(gp);
     EXPECT_EQ(fix.status, WlsStatus::kImplausible);
     EXPECT_NE(fix.reason.find("plausible"), std::string::npos);
+    // The default region is the whole plane: the same paths give a fix.
+    EXPECT_TRUE(WlsLocalizer(g, WlsOptions{}).solve(gp).ok());
   }
   // A condition number bound below the system's.
   {

@@ -72,8 +72,9 @@ TEST(ReceiverPipeline, TrueHeadingGivesTheTrueFixAndTheFiltersFollow) {
     EXPECT_NEAR(r.clock_error_s, 12e-9, 1e-14);
     EXPECT_DOUBLE_EQ(r.compensation_heading_rad, heading);
     EXPECT_GT(r.detected_paths, 4);
-    EXPECT_TRUE(r.ekf_valid);
-    EXPECT_TRUE(r.ukf_valid);
+    // Both filters start at the first fix whose clock is confirmed.
+    EXPECT_EQ(r.ekf_valid, k >= SingleShotOptions{}.clock_confirm_fixes) << "step " << k;
+    EXPECT_EQ(r.ukf_valid, k >= SingleShotOptions{}.clock_confirm_fixes) << "step " << k;
     EXPECT_FALSE(r.vochat_valid);  // no nets
     EXPECT_FALSE(r.vpchat_valid);
   }
@@ -101,9 +102,13 @@ TEST(ReceiverPipeline, WithoutCompensationTheRoadDirectionIsTheHeadingAssumed) {
     const ReceiverOutput& w = wrong.step(in);
     EXPECT_TRUE(!w.wls_ok || (w.wls_m - truthAt(k, road)).norm() > 0.5);
   }
-  // The EKF starts from the road direction (its first fix sets the position only).
+  // The EKF starts from the road direction (its first fix sets the position only; no VO-ChAT,
+  // no heading update), at the first fix whose clock is confirmed.
   ReceiverPipeline fresh(LocalizationGeometry{}, knows);
-  const ReceiverOutput& first = fresh.step(inputAt(0, road, OrientationInput::none()));
+  const int start = SingleShotOptions{}.clock_confirm_fixes;
+  for (int k = 0; k < start; ++k)
+    EXPECT_FALSE(fresh.step(inputAt(k, road, OrientationInput::none())).ekf_valid);
+  const ReceiverOutput& first = fresh.step(inputAt(start, road, OrientationInput::none()));
   ASSERT_TRUE(first.ekf_valid);
   EXPECT_DOUBLE_EQ(first.ekf_heading_rad, road);
 }
@@ -125,10 +130,45 @@ TEST(ReceiverPipeline, UkfOffGivesNoUkfEstimate) {
   ReceiverPipelineOptions o;
   o.ukf = false;
   ReceiverPipeline pipeline(LocalizationGeometry{}, o);
-  const ReceiverOutput& r =
-      pipeline.step(inputAt(0, 0.0, OrientationInput::trueOrientationForEvaluation(0.0)));
-  EXPECT_TRUE(r.wls_ok);
-  EXPECT_FALSE(r.ukf_valid);
+  for (int k = 0; k < 10; ++k) {
+    const ReceiverOutput& r =
+        pipeline.step(inputAt(k, 0.0, OrientationInput::trueOrientationForEvaluation(0.0)));
+    EXPECT_TRUE(r.wls_ok);
+    EXPECT_FALSE(r.ukf_valid);
+  }
+}
+
+// The paper-setup run s1_start_x_m80.0: its initial access took a reflection for the LOS, the
+// first fixes were 20-30 m off with clocks that jumped, and the UKF, started at the first of
+// them with a 1 m prior, gated out every path after it and stayed 21 m off for the whole run.
+// Here the first 3 steps' paths are those of a place 20 m behind with a jumping clock; the UKF
+// must wait for a confirmed clock and then track the truth.
+TEST(ReceiverPipeline, TheUkfDoesNotStartAtAnUnconfirmedInitialAccessFix) {
+  const double heading = 0.0;
+  const LocalizationGeometry g;
+  const OrientationInput orientation = OrientationInput::trueOrientationForEvaluation(heading);
+  ReceiverPipeline pipeline(g, ReceiverPipelineOptions{});
+  for (int k = 0; k < 3; ++k) {
+    ReceiverInput in = inputAt(k, heading, orientation);
+    in.channels = channelsOf(firstOrderPaths(g, truthAt(k, heading) - Eigen::Vector2d(20.0, 0.0),
+                                             heading, 12e-9 + 30e-9 * k, true, nullptr, nullptr));
+    const ReceiverOutput& r = pipeline.step(in);
+    ASSERT_TRUE(r.wls_ok) << r.wls_reason;
+    EXPECT_GT((r.wls_m - truthAt(k, heading)).norm(), 15.0);
+    EXPECT_FALSE(r.ukf_valid) << "step " << k;
+  }
+  bool started = false;
+  for (int k = 3; k <= 80; ++k) {
+    const ReceiverOutput& r = pipeline.step(inputAt(k, heading, orientation));
+    ASSERT_TRUE(r.wls_ok) << "step " << k << ": " << r.wls_reason;
+    started = started || r.ukf_valid;
+    if (k == 80) {
+      ASSERT_TRUE(r.ukf_valid);
+      EXPECT_LT((r.ukf_m - truthAt(k, heading)).norm(), 0.05);
+      EXPECT_LT((r.ekf_m - truthAt(k, heading)).norm(), 0.05);
+    }
+  }
+  EXPECT_TRUE(started);
 }
 
 TEST(ReceiverPipeline, FusedEstimatesTheHeadingTheWlsWasNotGiven) {
@@ -225,6 +265,34 @@ TEST(ReceiverPipeline, BadOptionsThrowNamingTheField) {
   o = ReceiverPipelineOptions{};
   o.fused_options.loss_scale = 0.0;
   EXPECT_NE(message(o).find("FusedPoseOptions::loss_scale"), std::string::npos) << message(o);
+  o = ReceiverPipelineOptions{};
+  o.plausible_region.min_m.x() = 10.0;
+  o.plausible_region.max_m.x() = 10.0;
+  EXPECT_NE(message(o).find("ReceiverPipelineOptions::plausible_region"), std::string::npos)
+      << message(o);
+}
+
+// The map's region is the gate of both the WLS fix and the fused pose: a region that holds the
+// road gives fixes, one beside it none (the same exact paths).
+TEST(ReceiverPipeline, ThePlausibleRegionGatesTheWlsAndTheFusedPose) {
+  const double heading = 0.0;
+  ReceiverPipelineOptions inside, beside;
+  inside.plausible_region.min_m = Eigen::Vector2d(0.0, -20.0);
+  inside.plausible_region.max_m = Eigen::Vector2d(200.0, 20.0);
+  beside.plausible_region.min_m = Eigen::Vector2d(0.0, 5.0);  // north of the road
+  beside.plausible_region.max_m = Eigen::Vector2d(200.0, 20.0);
+  ReceiverPipeline on_map(LocalizationGeometry{}, inside), off_map(LocalizationGeometry{}, beside);
+  for (int k = 0; k < 5; ++k) {
+    const ReceiverInput in =
+        inputAt(k, heading, OrientationInput::trueOrientationForEvaluation(heading));
+    const ReceiverOutput& a = on_map.step(in);
+    EXPECT_TRUE(a.wls_ok) << a.wls_reason;
+    EXPECT_TRUE(a.fused_valid) << a.fused_reason;
+    const ReceiverOutput& b = off_map.step(in);
+    EXPECT_FALSE(b.wls_ok);
+    EXPECT_NE(b.wls_reason.find("plausible region"), std::string::npos) << b.wls_reason;
+    EXPECT_FALSE(b.fused_valid);
+  }
 }
 
 }  // namespace
