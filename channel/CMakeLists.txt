@@ -24,7 +24,9 @@ canyon_module_library(canyon_channel
   PRIVATE tinyxml2::tinyxml2 ZLIB::ZLIB)
 # canyon_bounds - channel/bounds/: Cramer-Rao bounds of the channel parameters and the pose
 #                 from the true paths and the step's measurement model (truth side, metrics
-#                 only; docs/crlb.md). Application code: static, not installed.
-canyon_module_library(canyon_bounds NO_INSTALL
+#                 only; docs/crlb.md). Installed as canyon::bounds, for a host simulator's own
+#                 metrics.
+canyon_module_library(canyon_bounds
   SOURCES_GLOB ${CMAKE_CURRENT_SOURCE_DIR}/bounds/*.cpp
+  HEADERS_GLOB ${CMAKE_CURRENT_SOURCE_DIR}/bounds/*.h
   PUBLIC canyon_channel Eigen3::Eigen)

@@ -46,7 +46,7 @@ AXIS_LABELS = {
     "run.seed": "seed",
 }
 ESTIMATOR_ORDER = ["wls", "ekf", "ukf", "fused", "vpchat"]
-ORIENTATION_ORDER = ["vochat"]
+ORIENTATION_ORDER = ["vochat", "fused"]
 ARRAYS = ["front", "back", "right", "left"]
 
 
@@ -145,13 +145,17 @@ def load_steps(run_dir):
                     hdg = np.degrees(np.asarray(g["crlb/heading_rad"], dtype=float))
                     out["bound"]["position"] = pos[np.isfinite(pos)]
                     out["bound"]["orientation"] = hdg[np.isfinite(hdg)]
-                if "vochat_valid" in g and "vochat_heading_rad" in g:
-                    valid = np.asarray(g["vochat_valid"], dtype=bool)
-                    if valid.any():
-                        est = np.degrees(np.asarray(g["vochat_heading_rad"], float))
-                        err = np.abs(wrap_deg(est - out["true_heading_deg"]))
-                        out["orientation"]["vochat"] = err[valid]
-                        out["heading_est"] = {"vochat": np.where(valid, est, np.nan)}
+                # The heading estimators: VO-ChAT and the fused 4-array pose (tracker.fused).
+                for est in ORIENTATION_ORDER:
+                    if f"{est}_valid" not in g or f"{est}_heading_rad" not in g:
+                        continue
+                    valid = np.asarray(g[f"{est}_valid"], dtype=bool)
+                    if not valid.any():
+                        continue
+                    hdg = np.degrees(np.asarray(g[f"{est}_heading_rad"], float))
+                    err = np.abs(wrap_deg(hdg - out["true_heading_deg"]))
+                    out["orientation"][est] = err[valid]
+                    out.setdefault("heading_est", {})[est] = np.where(valid, hdg, np.nan)
             out["source"] = "records.h5"
             return out
         except Exception as e:  # a partial or other-version file: fall back to the CSVs
@@ -193,6 +197,17 @@ def load_steps(run_dir):
             if c.endswith("_heading_error_deg"):
                 v = np.array([float(r[c]) for r in tracking])
                 out["orientation"][c[: -len("_heading_error_deg")]] = np.abs(v[v >= -180])
+        if ego and len(tracking) == len(ego):  # estimated headings (deg, nan when none)
+            for est in ORIENTATION_ORDER:
+                c = f"{est}_heading_deg"
+                if c not in columns:
+                    continue
+                hdg = np.array([float(r[c]) for r in tracking])
+                if np.isfinite(hdg).any():
+                    out.setdefault("heading_est", {})[est] = hdg
+                    if est not in out["orientation"]:
+                        err = np.abs(wrap_deg(hdg - out["true_heading_deg"]))
+                        out["orientation"][est] = err[np.isfinite(err)]
     radio = read_csv(os.path.join(run_dir, "radio.csv"))
     if radio:
         steps = max(int(r["step"]) for r in radio) + 1

@@ -224,8 +224,8 @@ MergeResult mergeSweep(const fs::path& dir_in, bool quiet) {
       if (std::find(out.begin(), out.end(), n) == out.end()) out.push_back(n);
     return out;
   };
-  estimators = ordered(estimators, {"wls", "ekf", "ukf", "vpchat"});
-  orientation_estimators = ordered(orientation_estimators, {"vochat"});
+  estimators = ordered(estimators, {"wls", "ekf", "ukf", "fused", "vpchat"});
+  orientation_estimators = ordered(orientation_estimators, {"vochat", "fused", "ekf"});
 
   std::vector<std::string> metric_columns;
   // Each estimator's percentiles, then the share of steps it gave an output.
@@ -239,6 +239,15 @@ MergeResult mergeSweep(const fs::path& dir_in, bool quiet) {
       metric_columns.push_back("orientation_error_deg." + e + "." + p);
     metric_columns.push_back("availability." + e);
   }
+  // The Cramer-Rao bounds of the pose (metrics.crlb; docs/crlb.md) and the estimators'
+  // efficiency against them, when the jobs computed them.
+  for (const char* b : {"position_m", "heading_deg", "clock_ns", "position_known_heading_m"})
+    for (const char* p : {"p50", "p80", "p95", "mean"})
+      metric_columns.push_back(std::string("crlb.") + b + "." + p);
+  for (const std::string& e : estimators) metric_columns.push_back("efficiency." + e + ".position");
+  for (const std::string& e : orientation_estimators)
+    if (e != "road_direction")  // a map fact, not an estimator (CrlbMetrics)
+      metric_columns.push_back("efficiency." + e + ".heading");
   for (const char* c :
        {"channel.los_blocked_fraction.all_arrays", "channel.strongest_path_snr_db.median",
         "channel_error.delay_ns.p50", "channel_error.delay_ns.p95", "channel_error.aoa_az_deg.p50",

@@ -151,6 +151,11 @@ TEST_F(SweepTest, LocalSweepAndJobListGiveIdenticalRecordsMergeAndReport) {
       << header;
   EXPECT_NE(header.find("position_error_m.wls.p50"), std::string::npos);
   EXPECT_NE(header.find("position_error_m.ekf.p95"), std::string::npos);
+  // The fused pose and its heading, and the Cramer-Rao bound with the efficiency against it.
+  for (const char* c :
+       {"position_error_m.fused.p50", "orientation_error_deg.fused.p50", "crlb.position_m.p50",
+        "crlb.heading_deg.p95", "efficiency.fused.position", "efficiency.fused.heading"})
+    EXPECT_NE(header.find(std::string(",") + c + ","), std::string::npos) << c;
   int rows = 0;
   while (std::getline(csv, line)) {
     EXPECT_EQ(line.rfind(kIds[rows] + ",done,", 0), 0u) << line;

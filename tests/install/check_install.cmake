@@ -51,6 +51,7 @@ foreach(f bin/cosim share/canyon-cosim/scenarios/urban_canyon/canyon.poly.xml
           share/canyon-cosim/scenarios/urban_canyon/default.ini
           include/canyon-cosim/channel/raytrace/ImageMethodTracer.h
           include/canyon-cosim/channel/synthesis/MeasurementSynthesizer.h
+          include/canyon-cosim/channel/bounds/StepBound.h
           include/canyon-cosim/tracker/fmomp/ChannelTracker.h
           include/canyon-cosim/tracker/nets/ChatNets.h
           include/canyon-cosim/driver_model/LookaheadDriver.h
@@ -71,7 +72,8 @@ foreach(f tracker/nets/ChatModules.h tracker/fmomp/FMompKernels.h cosim)
     list(APPEND problems "internal ${f} is installed")
   endif()
 endforeach()
-foreach(lib radio channel tracker_common fmomp localization filters nets pipeline driver_model)
+foreach(lib radio channel bounds tracker_common fmomp localization filters nets pipeline
+        driver_model)
   file(GLOB found ${prefix}/*/libcanyon_${lib}.* ${prefix}/*/*/libcanyon_${lib}.*)
   if(NOT found)
     list(APPEND problems "no libcanyon_${lib} installed")
