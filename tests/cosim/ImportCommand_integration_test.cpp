@@ -61,6 +61,21 @@ TEST(CosimImport, TruncatedExportFailsNamingTheFileAndLeavesNoOutput) {
   EXPECT_FALSE(std::filesystem::exists(out));
 }
 
+// The receiver's plausible region is the configuration's map: an export whose poses leave it
+// (here: a region beside the road) is refused before anything is written, naming the key.
+TEST(CosimImport, PosesOutsideThePlausibleRegionAreRefused) {
+  const std::filesystem::path out = std::filesystem::temp_directory_path() / "canyon_import_off";
+  std::filesystem::remove_all(out);
+  const std::string err = out.string() + ".err";
+  const std::string cmd = std::string(COSIM_EXECUTABLE) + " import --dir " + kDs1 + " --out " +
+                          out.string() + " --set tracker.plausible_region_m=0,10,200,50 2>" + err;
+  EXPECT_NE(std::system(cmd.c_str()), 0);
+  const std::string message = slurp(err);
+  EXPECT_NE(message.find("tracker.plausible_region_m"), std::string::npos) << message;
+  EXPECT_NE(message.find("snapshot 0"), std::string::npos) << message;
+  EXPECT_FALSE(std::filesystem::exists(out));
+}
+
 TEST(CosimTrace, PrintsTheDocumentedCsvAndAPlot) {
   const std::filesystem::path png = std::filesystem::temp_directory_path() / "canyon_trace.png";
   const std::filesystem::path csv = std::filesystem::temp_directory_path() / "canyon_trace.csv";
