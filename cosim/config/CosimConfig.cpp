@@ -306,7 +306,7 @@ ConfigSchema makeConfigSchema(CosimConfig* c) {
   s.addString("tracker.plausible_region_m", &c->tracker.plausible_region_m,
               "where the vehicle centre can be, the gate of the WLS fix and the fused pose: auto "
               "(the box of the net's lanes and the buildings, plus 10 m; the written config "
-              "gives the numbers) or XMIN,YMIN,XMAX,YMAX [m]");
+              "gives the numbers), none (no gate) or XMIN,YMIN,XMAX,YMAX [m]");
 
   OdometryOptions& od = c->odometry;
   s.addBool("odometry.enabled", &od.enabled, "give the receiver odometer (and gyroscope) data");
@@ -345,7 +345,9 @@ CosimConfig loadCosimConfig(const std::string& ini_file, const std::vector<std::
     checkEgoOnRoad(config);
     checkSumoBinary(config);
     // The map's plausible region, resolved once: config.ini and the records carry the numbers.
-    config.tracker.plausible_region_m = plausibleRegionText(plausibleRegionOf(config));
+    const tracker::PlausibleRegion region = plausibleRegionOf(config);  // checks the value
+    if (config.tracker.plausible_region_m == "auto")
+      config.tracker.plausible_region_m = plausibleRegionText(region);
   } catch (const ConfigError& e) {
     throw ConfigError(where + ": " + e.what());
   }

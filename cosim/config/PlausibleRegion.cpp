@@ -34,12 +34,13 @@ tracker::PlausibleRegion scenarioPlausibleRegion(const ScenarioFiles& files, dou
 tracker::PlausibleRegion plausibleRegionOf(const std::string& text, const ScenarioFiles& files) {
   if (text == "auto") return scenarioPlausibleRegion(files);
   tracker::PlausibleRegion r;
+  if (text == "none") return r;  // the whole plane: no gate
   char tail = 0;
   if (std::sscanf(text.c_str(), " %lf , %lf , %lf , %lf %c", &r.min_m.x(), &r.min_m.y(),
                   &r.max_m.x(), &r.max_m.y(), &tail) != 4 ||
       !r.min_m.allFinite() || !r.max_m.allFinite() || !(r.min_m.array() < r.max_m.array()).all())
     throw ConfigError("tracker.plausible_region_m = '" + text +
-                      "': allowed: auto, or XMIN,YMIN,XMAX,YMAX [m] (finite, XMIN < XMAX, "
+                      "': allowed: auto, none, or XMIN,YMIN,XMAX,YMAX [m] (finite, XMIN < XMAX, "
                       "YMIN < YMAX)");
   return r;
 }

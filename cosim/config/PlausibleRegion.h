@@ -6,8 +6,8 @@
 #include "tracker/localization/LocalizationTypes.h"
 
 // The receiver's plausible region of the vehicle centre (tracker::PlausibleRegion), a fact of the
-// scenario's map: key tracker.plausible_region_m, "auto" (the default) or
-// "XMIN,YMIN,XMAX,YMAX" in metres. "auto" is the bounding box of the net's lane shapes
+// scenario's map: key tracker.plausible_region_m, "auto" (the default), "none" (the whole plane,
+// no gate) or "XMIN,YMIN,XMAX,YMAX" in metres. "auto" is the bounding box of the net's lane shapes
 // (scenario.net_file) and the buildings' footprints (scenario.buildings_file), grown by
 // kPlausibleRegionMarginM on every side; loadCosimConfig() resolves it to the four numbers, so
 // config.ini and a record's configuration carry the box and a replay needs no scenario file.

@@ -19,7 +19,10 @@ namespace fs = std::filesystem;
 
 CosimConfig configOfRecord(const TrajectoryRecord& record) {
   CosimConfig config;
-  if (record.config_ini.empty()) return config;
+  if (record.config_ini.empty()) {
+    config.tracker.plausible_region_m = "none";  // no configuration, no map: no gate
+    return config;
+  }
   ConfigSchema schema = makeConfigSchema(&config);
   const fs::path tmp =
       fs::temp_directory_path() / ("canyon_record_config_" + std::to_string(::getpid()) + ".ini");

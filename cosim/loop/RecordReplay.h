@@ -21,7 +21,10 @@
 namespace canyon::cosim {
 
 /// The effective configuration a record stores (TrajectoryRecord::config_ini), read through the
-/// schema; the defaults when it has none. The scenario files it names need not exist here.
+/// schema; the defaults when it has none (and then no plausible region: "none"). The scenario
+/// files it names need not exist here,
+/// except for a record older than tracker.plausible_region_m: its "auto" region is read from
+/// them (cosim/config/PlausibleRegion.h), a ConfigError naming the file when they are gone.
 CosimConfig configOfRecord(const TrajectoryRecord& record);
 /// BS array and ego layout of a record (configOfRecord()).
 tracker::LocalizationGeometry geometryOfRecord(const TrajectoryRecord& record);

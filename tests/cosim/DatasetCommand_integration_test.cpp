@@ -225,12 +225,14 @@ TEST(CosimDataset, BadArgumentsExitNonZeroAndLeaveNothing) {
 TEST(CosimDataset, AFailedTrajectoryFailsTheDatasetWithItsReason) {
   const fs::path dir = tempDir("canyon_dataset_fail");
   const fs::path out = dir / "ds.h5";
-  // The configuration loads (the file exists), but every run fails when it reads the scene.
+  // The configuration loads (the file exists; the plausible region given, so the load does not
+  // read the buildings), but every run fails when it reads the scene.
   const fs::path buildings = dir / "broken.poly.xml";
   std::ofstream(buildings) << "<additional><poly id=\"b\" shape=\"oops\"";
   const fs::path err = dir / "err";
   const std::string cmd = std::string(COSIM_EXECUTABLE) + " dataset --config " + kIni +
                           " --trajectories 2 --jobs 2 --set run.duration_s=0.05"
+                          " --set tracker.plausible_region_m=-23,-90,241,70"
                           " --set scenario.buildings_file=" +
                           buildings.string() + " --out " + out.string() + " >/dev/null 2>" +
                           err.string();

@@ -40,6 +40,12 @@ TEST(PlausibleRegion, AnExplicitBoxWinsAndBadValuesNameTheKey) {
   const CosimConfig c = loadCosimConfig(kDefaultIni, {"tracker.plausible_region_m=0,-50,200,50"});
   EXPECT_EQ(c.tracker.plausible_region_m, "0,-50,200,50");
   EXPECT_DOUBLE_EQ(plausibleRegionOf(c).max_m.x(), 200.0);
+  // "none": the whole plane.
+  const tracker::PlausibleRegion none = plausibleRegionOf("none", c.scenario);
+  EXPECT_TRUE(none.contains(Eigen::Vector2d(1e9, -1e9)));
+  EXPECT_EQ(
+      loadCosimConfig(kDefaultIni, {"tracker.plausible_region_m=none"}).tracker.plausible_region_m,
+      "none");
   for (const char* bad : {"0,0,0,10", "1,2,3", "a,b,c,d", "0,0,10,10,5", "0,0,inf,10"}) {
     try {
       loadCosimConfig(kDefaultIni, {std::string("tracker.plausible_region_m=") + bad});

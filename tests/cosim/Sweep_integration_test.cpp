@@ -256,8 +256,9 @@ TEST_F(SweepTest, SweepKilledWithSigkillResumes) {
 }
 
 TEST_F(SweepTest, FailingJobIsReportedAndTheOthersFinish) {
-  // A buildings file that passes the configuration check (it exists) but is malformed: that job
-  // fails in its worker when the ray tracer's scene is loaded.
+  // A buildings file that passes the configuration check (it exists; the plausible region is
+  // given, so the check does not read it) but is malformed: that job fails in its worker when
+  // the ray tracer's scene is loaded.
   const fs::path good = fs::path(kDefaultIni).parent_path() / "canyon.poly.xml";
   const fs::path bad = dir_ / "bad.poly.xml";
   std::ofstream(bad) << "<additional><poly id=\"b\" shape=\"oops\"";
@@ -273,7 +274,9 @@ TEST_F(SweepTest, FailingJobIsReportedAndTheOthersFinish) {
       "--set",
       "run.duration_s=0.1",
       "--set",
-      "tracker.enabled=false"};
+      "tracker.enabled=false",
+      "--set",
+      "tracker.plausible_region_m=-23,-90,241,70"};
   ASSERT_EQ(cosim(args, dir_ / "sweep.log"), 1) << readFile(dir_ / "sweep.log");
   const std::string log = readFile(dir_ / "sweep.log");
   const std::string good_id = "buildings_file" + idSafeForTest(good.string());
