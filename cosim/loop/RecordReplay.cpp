@@ -10,6 +10,7 @@
 #include <utility>
 
 #include "cosim/config/ConfigSchema.h"
+#include "cosim/config/PlausibleRegion.h"
 #include "cosim/loop/ReceiverLoop.h"
 #include "cosim/records/TrackingCsv.h"
 
@@ -18,7 +19,10 @@ namespace fs = std::filesystem;
 
 CosimConfig configOfRecord(const TrajectoryRecord& record) {
   CosimConfig config;
-  if (record.config_ini.empty()) return config;
+  if (record.config_ini.empty()) {
+    config.tracker.plausible_region_m = "none";  // no configuration, no map: no gate
+    return config;
+  }
   ConfigSchema schema = makeConfigSchema(&config);
   const fs::path tmp =
       fs::temp_directory_path() / ("canyon_record_config_" + std::to_string(::getpid()) + ".ini");
@@ -80,6 +84,7 @@ std::vector<ReplayStep> replayTrajectory(const TrajectoryRecord& record,
   const CosimConfig config = configOfRecord(record);
   tracker::ReceiverPipelineOptions options;
   options.road_direction_rad = prior_heading_rad;
+  options.plausible_region = plausibleRegionOf(config);
   options.ukf = false;  // evaluate-nets reads the dataset run's UKF
   tracker::ReceiverPipeline pipeline(tracker::LocalizationGeometry{config.bs, config.ego_arrays},
                                      options, &chat);

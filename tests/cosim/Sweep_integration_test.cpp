@@ -151,6 +151,11 @@ TEST_F(SweepTest, LocalSweepAndJobListGiveIdenticalRecordsMergeAndReport) {
       << header;
   EXPECT_NE(header.find("position_error_m.wls.p50"), std::string::npos);
   EXPECT_NE(header.find("position_error_m.ekf.p95"), std::string::npos);
+  // The fused pose and its heading, and the Cramer-Rao bound with the efficiency against it.
+  for (const char* c :
+       {"position_error_m.fused.p50", "orientation_error_deg.fused.p50", "crlb.position_m.p50",
+        "crlb.heading_deg.p95", "efficiency.fused.position", "efficiency.fused.heading"})
+    EXPECT_NE(header.find(std::string(",") + c + ","), std::string::npos) << c;
   int rows = 0;
   while (std::getline(csv, line)) {
     EXPECT_EQ(line.rfind(kIds[rows] + ",done,", 0), 0u) << line;
@@ -251,8 +256,9 @@ TEST_F(SweepTest, SweepKilledWithSigkillResumes) {
 }
 
 TEST_F(SweepTest, FailingJobIsReportedAndTheOthersFinish) {
-  // A buildings file that passes the configuration check (it exists) but is malformed: that job
-  // fails in its worker when the ray tracer's scene is loaded.
+  // A buildings file that passes the configuration check (it exists; the plausible region is
+  // given, so the check does not read it) but is malformed: that job fails in its worker when
+  // the ray tracer's scene is loaded.
   const fs::path good = fs::path(kDefaultIni).parent_path() / "canyon.poly.xml";
   const fs::path bad = dir_ / "bad.poly.xml";
   std::ofstream(bad) << "<additional><poly id=\"b\" shape=\"oops\"";
@@ -268,7 +274,9 @@ TEST_F(SweepTest, FailingJobIsReportedAndTheOthersFinish) {
       "--set",
       "run.duration_s=0.1",
       "--set",
-      "tracker.enabled=false"};
+      "tracker.enabled=false",
+      "--set",
+      "tracker.plausible_region_m=-23,-90,241,70"};
   ASSERT_EQ(cosim(args, dir_ / "sweep.log"), 1) << readFile(dir_ / "sweep.log");
   const std::string log = readFile(dir_ / "sweep.log");
   const std::string good_id = "buildings_file" + idSafeForTest(good.string());
