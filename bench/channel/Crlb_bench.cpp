@@ -1,6 +1,7 @@
-// Time of the per-step Cramer-Rao bound (channel/bounds/StepBound.h): 4 ego arrays, 12 paths
-// each (gains within 21 dB; the counter paths_kept says how many the 40 dB cut in the beamed
-// energy keeps), full-size arrays, M = 40 (tracking) or 160 (acquisition). The main() is
+// Time of the per-step Cramer-Rao bound (channel/bounds/StepBound.h): 4 ego arrays, 12 or 24
+// paths each (gains within 21 dB; the counter paths_kept says how many the 40 dB cut in the
+// beamed energy and max_paths = 12 keep; the default run has 20-25 paths per array), full-size
+// arrays, M = 40 (tracking) or 160 (acquisition). Arguments: M, paths per array. The main() is
 // Tracer_bench.cpp's BENCHMARK_MAIN().
 #include <array>
 #include <random>
@@ -26,6 +27,7 @@ using namespace canyon::radio;
 
 void BM_CrlbStep(benchmark::State& state) {
   const int num_measurements = static_cast<int>(state.range(0));
+  const int num_paths = static_cast<int>(state.range(1));
   std::mt19937_64 rng(11);
   std::uniform_real_distribution<double> u(0.0, 1.0);
   canyon::channel::PathSet paths;
@@ -37,7 +39,7 @@ void BM_CrlbStep(benchmark::State& state) {
   const Eigen::Vector2d center(100.0, -1.75);
   for (int a = 0; a < kNumEgoArrays; ++a) {
     std::vector<PathDirections> estimates;
-    for (int l = 0; l < 12; ++l) {
+    for (int l = 0; l < num_paths; ++l) {
       canyon::channel::Path p;
       p.gain = std::polar(1e-6 * (0.1 + u(rng)), 2.0 * kPi * u(rng));
       p.delay_s = 60e-9 + 25e-9 * u(rng);
@@ -73,6 +75,10 @@ void BM_CrlbStep(benchmark::State& state) {
   for (const auto& ch : crlb.lastChannels()) kept += static_cast<int>(ch.paths.size());
   state.counters["paths_kept"] = kept;
 }
-BENCHMARK(BM_CrlbStep)->Arg(40)->Arg(160)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_CrlbStep)
+    ->Args({40, 12})
+    ->Args({160, 12})
+    ->Args({40, 24})
+    ->Unit(benchmark::kMillisecond);
 
 }  // namespace

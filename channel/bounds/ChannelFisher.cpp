@@ -36,16 +36,20 @@ struct Responses {
   Eigen::VectorXcd value, d_az, d_el;
 };
 Responses responses(const Eigen::MatrixXcd& horizontal, const Eigen::MatrixXcd& vertical,
-                    const radio::Direction& local) {
+                    const radio::Direction& local, bool derivatives) {
   const SpatialChain s = spatialChain(local);
   const Eigen::VectorXcd a_h = radio::steeringVector1d(s.v, static_cast<int>(horizontal.rows()));
   const Eigen::VectorXcd a_v = radio::steeringVector1d(s.u, static_cast<int>(vertical.rows()));
+  Responses r;
+  if (!derivatives) {
+    r.value = (horizontal.adjoint() * a_h).cwiseProduct(vertical.adjoint() * a_v);
+    return r;
+  }
   Eigen::VectorXcd da_h, da_v;
   steeringDerivative1d(a_h, &da_h);
   steeringDerivative1d(a_v, &da_v);
   const Eigen::VectorXcd h = horizontal.adjoint() * a_h, dh = horizontal.adjoint() * da_h;
   const Eigen::VectorXcd v = vertical.adjoint() * a_v, dv = vertical.adjoint() * da_v;
-  Responses r;
   r.value = h.cwiseProduct(v);
   const Eigen::VectorXcd d_v = dh.cwiseProduct(v), d_u = h.cwiseProduct(dv);
   r.d_az = s.dv_daz * d_v;
@@ -98,15 +102,16 @@ std::vector<LocalPath> ChannelFisher::localPaths(const std::vector<channel::Path
 ChannelFisher::Atoms ChannelFisher::atoms(const std::vector<LocalPath>& paths,
                                           const std::vector<int>& use,
                                           const radio::ArrayMeasurements& m,
-                                          const radio::Measurements& all) const {
+                                          const radio::Measurements& all, bool derivatives) const {
   const int num_pairs = m.num_measurements, ns = m.num_streams, nq = m.num_pilots;
   const Eigen::Index pair_cols = static_cast<Eigen::Index>(num_pairs) * ns;
   if (m.combiners_horizontal.cols() != pair_cols || m.precoders_horizontal.cols() != pair_cols)
     throw std::invalid_argument("ChannelFisher: the measurements carry no Kronecker factors");
   const int num_paths = static_cast<int>(use.size());
+  const int num_rx = derivatives ? 3 : 1;  // r (dr/daz, dr/del)
   Atoms out;
-  out.rx.resize(3 * num_paths, pair_cols);
-  out.tx.resize(3 * num_paths, pair_cols);
+  out.rx.setZero(3 * num_paths, pair_cols);
+  out.tx.setZero(3 * num_paths, pair_cols);
   out.z.setZero(2 * static_cast<Eigen::Index>(num_paths) * ns, nq);
   const double ts = pulse_.samplePeriod_s();
   Eigen::Matrix<cd, Eigen::Dynamic, 3> rx(pair_cols, 3);
@@ -114,20 +119,26 @@ ChannelFisher::Atoms ChannelFisher::atoms(const std::vector<LocalPath>& paths,
   for (int k = 0; k < num_paths; ++k) {
     const LocalPath& p = paths[static_cast<std::size_t>(use[static_cast<std::size_t>(k)])];
     // Receive side: whitened L_m^{-1} W_m^H a_r and its angle derivatives.
-    const Responses r = responses(m.combiners_horizontal, m.combiners_vertical, p.aoa_local);
+    const Responses r =
+        responses(m.combiners_horizontal, m.combiners_vertical, p.aoa_local, derivatives);
     rx.col(0) = r.value;
-    rx.col(1) = r.d_az;
-    rx.col(2) = r.d_el;
+    if (derivatives) {
+      rx.col(1) = r.d_az;
+      rx.col(2) = r.d_el;
+    }
     for (int pm = 0; pm < num_pairs; ++pm) {
       const Eigen::Index c = static_cast<Eigen::Index>(pm) * ns;
-      whitened.noalias() = m.whiteningInverse(pm) * rx.middleRows(c, ns);
-      out.rx.block(3 * k, c, 3, ns) = whitened.transpose();
+      whitened.leftCols(num_rx).noalias() = m.whiteningInverse(pm) * rx.block(c, 0, ns, num_rx);
+      out.rx.block(3 * k, c, num_rx, ns) = whitened.leftCols(num_rx).transpose();
     }
     // Transmit side: a_t^H F_m = conj(F_m^H a_t).
-    const Responses t = responses(m.precoders_horizontal, m.precoders_vertical, p.aod_local);
+    const Responses t =
+        responses(m.precoders_horizontal, m.precoders_vertical, p.aod_local, derivatives);
     out.tx.row(3 * k) = t.value.conjugate().transpose();
-    out.tx.row(3 * k + 1) = t.d_az.conjugate().transpose();
-    out.tx.row(3 * k + 2) = t.d_el.conjugate().transpose();
+    if (derivatives) {
+      out.tx.row(3 * k + 1) = t.d_az.conjugate().transpose();
+      out.tx.row(3 * k + 2) = t.d_el.conjugate().transpose();
+    }
     // Pulse-delayed pilots Z and dZ / d(tau / T_s) = -T_s sum_d f_p'(d T_s - tau) S_d.
     auto z = out.z.middleRows(2 * static_cast<Eigen::Index>(k) * ns, ns);
     auto dz = out.z.middleRows((2 * static_cast<Eigen::Index>(k) + 1) * ns, ns);
@@ -135,7 +146,7 @@ ChannelFisher::Atoms ChannelFisher::atoms(const std::vector<LocalPath>& paths,
       const double td = d * ts - p.delay_in_window_s;
       const auto s_d = all.delayed_pilots.middleRows(static_cast<Eigen::Index>(d) * ns, ns);
       z += pulse_.value(td) * s_d;
-      dz -= (ts * pulse_.derivative(td)) * s_d;
+      if (derivatives) dz -= (ts * pulse_.derivative(td)) * s_d;
     }
   }
   return out;
@@ -147,6 +158,7 @@ Eigen::MatrixXd ChannelFisher::information(const std::vector<LocalPath>& paths,
                                            const radio::Measurements& all) const {
   const int num_paths = static_cast<int>(use.size());
   const int ns = m.num_streams;
+  const Eigen::Index num_pairs = m.num_measurements;
   // Six distinct derivative atoms per path (Im alpha is j times the Re alpha atom): tau,
   // aoa_az, aoa_el, aod_az, aod_el, gain; each the outer product of a receive vector (kRx: r,
   // dr/daz, dr/del) and a row (kTx: t, dt/daz, dt/del) times kZ (Z or dZ).
@@ -165,40 +177,64 @@ Eigen::MatrixXd ChannelFisher::information(const std::vector<LocalPath>& paths,
   for (int a = 0; a < kAtoms; ++a)
     for (int b = 0; b < kYAtoms; ++b)
       if (kYTx[b] == kTx[a] && kYZ[b] == kZ[a]) y_of_atom[a] = b;
-  const int ny = kYAtoms * num_paths;
+  const int nx = 3 * num_paths, ny = kYAtoms * num_paths;
   const Eigen::MatrixXcd k_all = at.z.conjugate() * at.z.transpose();
-  std::vector<int> xr(static_cast<std::size_t>(n)), yr(static_cast<std::size_t>(n));
-  for (int k = 0; k < num_paths; ++k)
-    for (int a = 0; a < kAtoms; ++a) {
-      xr[static_cast<std::size_t>(kAtoms * k + a)] = 3 * k + kRx[a];
-      yr[static_cast<std::size_t>(kAtoms * k + a)] = kYAtoms * k + y_of_atom[a];
+  // H(i, j) = sum_m (x_i^H x_j)_m (y_i^H y_j)_m = <D_i, D_j> of the unit-coefficient
+  // derivatives. Both inner products are formed for every pair m at once, as columns over m
+  // (rx_m(m, s nx + a) = element s of r_a in pair m; tx_m likewise), only for a <= b (they are
+  // Hermitian in the atoms), and H is a sum over m of their products.
+  Eigen::MatrixXcd rx_m(num_pairs, static_cast<Eigen::Index>(ns) * nx);
+  Eigen::MatrixXcd tx_m(num_pairs, static_cast<Eigen::Index>(ns) * ny);
+  for (Eigen::Index pm = 0; pm < num_pairs; ++pm)
+    for (int s = 0; s < ns; ++s) {
+      const Eigen::Index c = pm * ns + s;
+      for (int a = 0; a < nx; ++a) rx_m(pm, s * nx + a) = at.rx(a, c);
+      for (int k = 0; k < num_paths; ++k)
+        for (int b = 0; b < kYAtoms; ++b)
+          tx_m(pm, s * ny + kYAtoms * k + b) = at.tx(3 * k + kYTx[b], c);
     }
-  // H(i, j) = sum_m (x_i^H x_j)(y_i^H y_j) = <D_i, D_j> of the unit-coefficient derivatives.
-  Eigen::MatrixXcd h = Eigen::MatrixXcd::Zero(n, n);
-  Eigen::MatrixXcd xg(3 * num_paths, 3 * num_paths), yg(ny, ny);
-  Eigen::MatrixXcd ku(k_all.rows(), ny);
-  for (int pm = 0; pm < m.num_measurements; ++pm) {
-    const Eigen::Index c = static_cast<Eigen::Index>(pm) * ns;
-    const auto xm = at.rx.middleCols(c, ns);
-    const auto tm = at.tx.middleCols(c, ns);
-    xg.noalias() = xm.conjugate() * xm.transpose();
-    for (int k = 0; k < num_paths; ++k)
-      for (int b = 0; b < kYAtoms; ++b)
-        ku.col(kYAtoms * k + b).noalias() =
-            k_all.middleCols((2 * static_cast<Eigen::Index>(k) + kYZ[b]) * ns, ns) *
-            tm.row(3 * k + kYTx[b]).transpose();
-    for (int k = 0; k < num_paths; ++k)
-      for (int a = 0; a < kYAtoms; ++a)
-        yg.row(kYAtoms * k + a).noalias() =
-            tm.row(3 * k + kYTx[a]).conjugate() *
-            ku.middleRows((2 * static_cast<Eigen::Index>(k) + kYZ[a]) * ns, ns);
-    for (int j = 0; j < n; ++j) {
-      const int xj = xr[static_cast<std::size_t>(j)], yj = yr[static_cast<std::size_t>(j)];
-      for (int i = 0; i <= j; ++i)
-        h(i, j) +=
-            xg(xr[static_cast<std::size_t>(i)], xj) * yg(yr[static_cast<std::size_t>(i)], yj);
+  const auto xcol = [&](int s, int a) { return rx_m.col(static_cast<Eigen::Index>(s) * nx + a); };
+  const auto tcol = [&](int s, int j) { return tx_m.col(static_cast<Eigen::Index>(s) * ny + j); };
+  // xg(:, a nx + b) = (x_a^H x_b)_m.
+  Eigen::MatrixXcd xg(num_pairs, static_cast<Eigen::Index>(nx) * nx);
+  for (int b = 0; b < nx; ++b)
+    for (int a = 0; a <= b; ++a) {
+      auto g = xg.col(static_cast<Eigen::Index>(a) * nx + b);
+      g = xcol(0, a).conjugate().cwiseProduct(xcol(0, b));
+      for (int s = 1; s < ns; ++s) g += xcol(s, a).conjugate().cwiseProduct(xcol(s, b));
+      if (a != b) xg.col(static_cast<Eigen::Index>(b) * nx + a) = g.conjugate();
+    }
+  // yg(:, i ny + j) = (conj(t_i) K_{z_i, z_j} t_j^T)_m: per atom j the products
+  // ku(m, r) = sum_s K(r, z_j s) t_j(m, s) for the rows r of the atoms i <= j, then per i the
+  // sum over its rows.
+  const auto z_row = [&](int j) {  // first row of atom j's Z block in K
+    return static_cast<Eigen::Index>(2 * (j / kYAtoms) + kYZ[j % kYAtoms]) * ns;
+  };
+  Eigen::MatrixXcd yg(num_pairs, static_cast<Eigen::Index>(ny) * ny);
+  Eigen::MatrixXcd tj(num_pairs, ns), ku;
+  for (int j = 0; j < ny; ++j) {
+    for (int s = 0; s < ns; ++s) tj.col(s) = tcol(s, j);
+    const Eigen::Index rows = static_cast<Eigen::Index>(2 * (j / kYAtoms) + 2) * ns;
+    ku.noalias() = tj * k_all.block(0, z_row(j), rows, ns).transpose();
+    for (int i = 0; i <= j; ++i) {
+      auto g = yg.col(static_cast<Eigen::Index>(i) * ny + j);
+      const Eigen::Index r = z_row(i);
+      g = tcol(0, i).conjugate().cwiseProduct(ku.col(r));
+      for (int s = 1; s < ns; ++s) g += tcol(s, i).conjugate().cwiseProduct(ku.col(r + s));
+      if (i != j) yg.col(static_cast<Eigen::Index>(j) * ny + i) = g.conjugate();
     }
   }
+  Eigen::MatrixXcd h(n, n);
+  for (int k = 0; k < num_paths; ++k)
+    for (int a = 0; a < kAtoms; ++a) {
+      const int j = kAtoms * k + a;
+      const Eigen::Index xj = 3 * k + kRx[a], yj = kYAtoms * k + y_of_atom[a];
+      for (int k2 = 0; k2 <= k; ++k2)
+        for (int a2 = 0; a2 < kAtoms && kAtoms * k2 + a2 <= j; ++a2) {
+          const Eigen::Index xi = 3 * k2 + kRx[a2], yi = kYAtoms * k2 + y_of_atom[a2];
+          h(kAtoms * k2 + a2, j) = xg.col(xi * nx + xj).cwiseProduct(yg.col(yi * ny + yj)).sum();
+        }
+    }
   // J = (2 / sigma^2) Re{conj(a_i) a_j H_ij}: a = c_l = sqrt(P_t) alpha_l for the geometric
   // parameters, sqrt(P_t) for Re alpha and j sqrt(P_t) for Im alpha. Delay per second.
   const int np = 7 * num_paths;
@@ -248,7 +284,7 @@ Eigen::MatrixXd ChannelFisher::fullInformation(const std::vector<LocalPath>& pat
     return Eigen::MatrixXd::Zero(7 * static_cast<Eigen::Index>(paths.size()),
                                  7 * static_cast<Eigen::Index>(paths.size()));
   const std::vector<int> use = allPaths(paths.size());
-  return information(paths, use, atoms(paths, use, m, all), m, all);
+  return information(paths, use, atoms(paths, use, m, all, true), m, all);
 }
 
 Eigen::MatrixXcd ChannelFisher::mean(const std::vector<LocalPath>& paths,
@@ -258,7 +294,7 @@ Eigen::MatrixXcd ChannelFisher::mean(const std::vector<LocalPath>& paths,
   Eigen::MatrixXcd out =
       Eigen::MatrixXcd::Zero(ns, static_cast<Eigen::Index>(m.num_measurements) * nq);
   if (m.num_measurements == 0 || paths.empty()) return out;
-  const Atoms at = atoms(paths, allPaths(paths.size()), m, all);
+  const Atoms at = atoms(paths, allPaths(paths.size()), m, all, false);
   for (std::size_t k = 0; k < paths.size(); ++k) {
     const cd c = all.sqrt_tx_power * paths[k].gain;
     const Eigen::Index ki = static_cast<Eigen::Index>(k);
@@ -280,7 +316,8 @@ ArrayChannelFisher ChannelFisher::compute(const std::vector<LocalPath>& paths,
   out.energy_snr.assign(paths.size(), 0.0);
   if (m.num_measurements == 0 || paths.empty()) return out;
   const std::vector<int> every = allPaths(paths.size());
-  const Atoms at = atoms(paths, every, m, all);
+  // Values only for the energies of every path; the derivatives for the paths kept.
+  const Atoms at = atoms(paths, every, m, all, false);
   // Energy of path l: |c_l|^2 sum_m ||r_{m,l}||^2 ||t_{m,l} Z_l||^2 / sigma^2, with
   // ||t Z||^2 = t (Z Z^H) t^H.
   const int ns = m.num_streams;
@@ -317,18 +354,7 @@ ArrayChannelFisher ChannelFisher::compute(const std::vector<LocalPath>& paths,
   out.paths = use;
   if (use.empty()) return out;
   const int num_paths = static_cast<int>(use.size());
-  Atoms sub;
-  sub.rx.resize(3 * num_paths, at.rx.cols());
-  sub.tx.resize(3 * num_paths, at.tx.cols());
-  sub.z.resize(2 * static_cast<Eigen::Index>(num_paths) * ns, at.z.cols());
-  for (int k = 0; k < num_paths; ++k) {
-    const Eigen::Index from = use[static_cast<std::size_t>(k)];
-    sub.rx.middleRows(3 * k, 3) = at.rx.middleRows(3 * from, 3);
-    sub.tx.middleRows(3 * k, 3) = at.tx.middleRows(3 * from, 3);
-    sub.z.middleRows(2 * static_cast<Eigen::Index>(k) * ns, 2 * ns) =
-        at.z.middleRows(2 * from * ns, 2 * ns);
-  }
-  const Eigen::MatrixXd full = information(paths, use, sub, m, all);
+  const Eigen::MatrixXd full = information(paths, use, atoms(paths, use, m, all, true), m, all);
   // Geometric parameters first, the gains after: then the gains are the trailing nuisance.
   const int geo = kNumPathParameters * num_paths;
   Eigen::VectorXi order(7 * num_paths);
@@ -338,9 +364,9 @@ ArrayChannelFisher ChannelFisher::compute(const std::vector<LocalPath>& paths,
   Eigen::MatrixXd permuted(7 * num_paths, 7 * num_paths);
   for (int a = 0; a < 7 * num_paths; ++a)
     for (int b = 0; b < 7 * num_paths; ++b) permuted(a, b) = full(order[a], order[b]);
-  if (!schurComplement(permuted, geo, &out.information)) return out;
+  if (!schurComplement(permuted, geo, &out.information, options_.inverse)) return out;
   Eigen::MatrixXd covariance;
-  if (!inverseInformation(out.information, &covariance)) return out;
+  if (!inverseInformation(out.information, &covariance, 1e-12, options_.inverse)) return out;
   for (int k = 0; k < num_paths; ++k) {
     const auto sd = [&](int t) {
       return std::sqrt(covariance(kNumPathParameters * k + t, kNumPathParameters * k + t));

@@ -8,6 +8,7 @@
 
 #include "channel/Path.h"
 #include "channel/bounds/CrlbTypes.h"
+#include "channel/bounds/FisherAlgebra.h"
 #include "channel/radio/ArrayLayout.h"
 #include "channel/radio/Measurements.h"
 #include "channel/radio/RadioOptions.h"
@@ -50,6 +51,10 @@ struct ChannelFisherOptions {
   /// diffraction our tracer gives 20-25 paths per array within 40 dB, and the cost grows with
   /// the cube of the paths kept (16 ms per step for the bound alone in the default run).
   int max_paths = 12;
+  /// How the informations are inverted (FisherAlgebra.h). Default Cholesky, with the spectrum
+  /// only for nearly singular ones: the same bounds to rounding as kSpectral, in a fifth of the
+  /// time (the eigenvectors of the 60 x 60 equivalent information were most of the bound's cost).
+  FisherInverse inverse = FisherInverse::kCholesky;
 
   bool IsValid(std::string* why) const;
 };
@@ -58,6 +63,8 @@ class ChannelFisher {
  public:
   /// Throws std::invalid_argument naming the field for invalid options.
   ChannelFisher(const radio::RadioOptions& radio, const ChannelFisherOptions& options = {});
+
+  const ChannelFisherOptions& options() const { return options_; }
 
   /// The true paths of `array` as the model takes them: AoA local by heading and array yaw,
   /// AoD by the BS boresight, delay from t_off_s (true time of tap 0: window start on the
@@ -92,8 +99,10 @@ class ChannelFisher {
   struct Atoms {
     Eigen::MatrixXcd rx, tx, z;
   };
+  /// Without `derivatives` only r, t and Z are filled (the rest stays zero).
   Atoms atoms(const std::vector<LocalPath>& paths, const std::vector<int>& use,
-              const radio::ArrayMeasurements& m, const radio::Measurements& all) const;
+              const radio::ArrayMeasurements& m, const radio::Measurements& all,
+              bool derivatives) const;
   Eigen::MatrixXd information(const std::vector<LocalPath>& paths, const std::vector<int>& use,
                               const Atoms& atoms, const radio::ArrayMeasurements& m,
                               const radio::Measurements& all) const;

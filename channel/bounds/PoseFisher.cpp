@@ -135,7 +135,7 @@ std::optional<Eigen::Vector3d> singleBounceScatterer(const channel::Path& path,
 PoseBound poseBound(const std::array<ArrayChannelFisher, radio::kNumEgoArrays>& channels,
                     const channel::PathSet& paths, const Eigen::Vector2d& center_m,
                     double heading_rad, const radio::BsArray& bs,
-                    const radio::EgoArrayLayout& layout) {
+                    const radio::EgoArrayLayout& layout, FisherInverse method) {
   PoseBound out;
   const PoseState pose{center_m, heading_rad, 0.0};
   Eigen::Matrix4d total = Eigen::Matrix4d::Zero();
@@ -172,7 +172,7 @@ PoseBound poseBound(const std::array<ArrayChannelFisher, radio::kNumEgoArrays>& 
             ch.information(order[static_cast<std::size_t>(i)], order[static_cast<std::size_t>(j)]);
     const int keep = kNumPathParameters * static_cast<int>(used.size());
     Eigen::MatrixXd g;
-    if (!schurComplement(permuted, keep, &g)) continue;
+    if (!schurComplement(permuted, keep, &g, method)) continue;
     // T: rows 5 per used path, columns [x, y, heading, b] and 3 per scatterer.
     int reflections = 0;
     for (const auto& s : scatterer) reflections += s ? 1 : 0;
@@ -192,7 +192,7 @@ PoseBound poseBound(const std::array<ArrayChannelFisher, radio::kNumEgoArrays>& 
     }
     const Eigen::MatrixXd j = t.transpose() * g * t;
     Eigen::MatrixXd j_pose;
-    if (!schurComplement(j, 4, &j_pose)) {
+    if (!schurComplement(j, 4, &j_pose, method)) {
       // The scatterers are not identifiable from this array's paths: keep its LOS only.
       j_pose.setZero(4, 4);
       for (std::size_t k = 0; k < used.size(); ++k) {
@@ -211,7 +211,7 @@ PoseBound poseBound(const std::array<ArrayChannelFisher, radio::kNumEgoArrays>& 
   }
   out.information = total;
   Eigen::MatrixXd covariance;
-  if (!inverseInformation(total, &covariance)) return out;
+  if (!inverseInformation(total, &covariance, 1e-12, method)) return out;
   out.valid = true;
   out.x_m = std::sqrt(covariance(0, 0));
   out.y_m = std::sqrt(covariance(1, 1));
@@ -224,7 +224,7 @@ PoseBound poseBound(const std::array<ArrayChannelFisher, radio::kNumEgoArrays>& 
   for (int i = 0; i < 3; ++i)
     for (int k = 0; k < 3; ++k) known(i, k) = total(idx[i], idx[k]);
   Eigen::MatrixXd known_cov;
-  if (inverseInformation(known, &known_cov))
+  if (inverseInformation(known, &known_cov, 1e-12, method))
     out.position_known_heading_m = std::sqrt(known_cov(0, 0) + known_cov(1, 1));
   return out;
 }

@@ -7,6 +7,7 @@
 
 #include "channel/Path.h"
 #include "channel/bounds/CrlbTypes.h"
+#include "channel/bounds/FisherAlgebra.h"
 #include "channel/radio/ArrayLayout.h"
 
 // From the channel parameters' Fisher information to the pose's: J_pose = sum_a T_a^T J_a T_a,
@@ -53,10 +54,12 @@ std::optional<Eigen::Vector3d> singleBounceScatterer(const channel::Path& path,
                                                      const radio::BsArray& bs);
 
 /// The pose bound from every array's channel information and its true paths (the Jacobians
-/// are evaluated at the true pose; the true clock error does not enter them).
+/// are evaluated at the true pose; the true clock error does not enter them). `method` inverts
+/// the informations (FisherAlgebra.h).
 PoseBound poseBound(const std::array<ArrayChannelFisher, radio::kNumEgoArrays>& channels,
                     const channel::PathSet& paths, const Eigen::Vector2d& center_m,
                     double heading_rad, const radio::BsArray& bs,
-                    const radio::EgoArrayLayout& layout);
+                    const radio::EgoArrayLayout& layout,
+                    FisherInverse method = FisherInverse::kCholesky);
 
 }  // namespace canyon::bounds

@@ -48,7 +48,8 @@ StepBound StepBoundCalculator::compute(const radio::Measurements& measurements,
       out.reference_path_los[ai] = paths[ai][static_cast<std::size_t>(best)].order == 0;
     }
   }
-  out.pose = poseBound(channels_, paths, center_m, heading_rad, bs_, layout_);
+  out.pose =
+      poseBound(channels_, paths, center_m, heading_rad, bs_, layout_, fisher_.options().inverse);
   return out;
 }
 
