@@ -40,6 +40,8 @@ if(CANYON_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
 endif()
+# -march for every target: x86-64-v3 by default (AVX2 + FMA), checked at configure time.
+include(cmake/CanyonIsa.cmake)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(OpenMP REQUIRED COMPONENTS CXX)
