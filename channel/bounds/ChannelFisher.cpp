@@ -30,30 +30,44 @@ SpatialChain spatialChain(const radio::Direction& d) {
   return {ce * sa, se, ce * ca, -se * sa, ce};
 }
 
-/// Beam responses of one array end over every beam b: f_b^H a(v, u) = (h_b^H a_h)(v_b^H a_v) and
-/// its derivatives with respect to az and el (chain through v, u).
+/// Beam responses of one array end over every beam b, for every direction k in `local`:
+/// f_b^H a(v, u) = (h_b^H a_h)(v_b^H a_v) (column k of `value`) and, with `derivatives`, its
+/// derivatives with respect to az and el (chain through v, u). One product per factor for all
+/// directions.
 struct Responses {
-  Eigen::VectorXcd value, d_az, d_el;
+  Eigen::MatrixXcd value, d_az, d_el;
 };
 Responses responses(const Eigen::MatrixXcd& horizontal, const Eigen::MatrixXcd& vertical,
-                    const radio::Direction& local, bool derivatives) {
-  const SpatialChain s = spatialChain(local);
-  const Eigen::VectorXcd a_h = radio::steeringVector1d(s.v, static_cast<int>(horizontal.rows()));
-  const Eigen::VectorXcd a_v = radio::steeringVector1d(s.u, static_cast<int>(vertical.rows()));
-  Responses r;
-  if (!derivatives) {
-    r.value = (horizontal.adjoint() * a_h).cwiseProduct(vertical.adjoint() * a_v);
-    return r;
+                    const std::vector<radio::Direction>& local, bool derivatives) {
+  const Eigen::Index n = static_cast<Eigen::Index>(local.size());
+  const Eigen::Index columns = derivatives ? 2 * n : n;  // a, then da
+  Eigen::MatrixXcd a_h(horizontal.rows(), columns), a_v(vertical.rows(), columns);
+  std::vector<SpatialChain> chain(local.size());
+  for (Eigen::Index k = 0; k < n; ++k) {
+    const SpatialChain& c = chain[static_cast<std::size_t>(k)] =
+        spatialChain(local[static_cast<std::size_t>(k)]);
+    a_h.col(k) = radio::steeringVector1d(c.v, static_cast<int>(horizontal.rows()));
+    a_v.col(k) = radio::steeringVector1d(c.u, static_cast<int>(vertical.rows()));
+    if (derivatives) {
+      Eigen::VectorXcd d;
+      steeringDerivative1d(a_h.col(k), &d);
+      a_h.col(n + k) = d;
+      steeringDerivative1d(a_v.col(k), &d);
+      a_v.col(n + k) = d;
+    }
   }
-  Eigen::VectorXcd da_h, da_v;
-  steeringDerivative1d(a_h, &da_h);
-  steeringDerivative1d(a_v, &da_v);
-  const Eigen::VectorXcd h = horizontal.adjoint() * a_h, dh = horizontal.adjoint() * da_h;
-  const Eigen::VectorXcd v = vertical.adjoint() * a_v, dv = vertical.adjoint() * da_v;
-  r.value = h.cwiseProduct(v);
-  const Eigen::VectorXcd d_v = dh.cwiseProduct(v), d_u = h.cwiseProduct(dv);
-  r.d_az = s.dv_daz * d_v;
-  r.d_el = s.dv_del * d_v + s.du_del * d_u;
+  const Eigen::MatrixXcd h = horizontal.adjoint() * a_h, v = vertical.adjoint() * a_v;
+  Responses r;
+  r.value = h.leftCols(n).cwiseProduct(v.leftCols(n));
+  if (!derivatives) return r;
+  r.d_az.resize(h.rows(), n);
+  r.d_el.resize(h.rows(), n);
+  for (Eigen::Index k = 0; k < n; ++k) {
+    const SpatialChain& c = chain[static_cast<std::size_t>(k)];
+    const Eigen::VectorXcd d_v = h.col(n + k).cwiseProduct(v.col(k));
+    r.d_az.col(k) = c.dv_daz * d_v;
+    r.d_el.col(k) = c.dv_del * d_v + c.du_del * h.col(k).cwiseProduct(v.col(n + k));
+  }
   return r;
 }
 
@@ -114,30 +128,33 @@ ChannelFisher::Atoms ChannelFisher::atoms(const std::vector<LocalPath>& paths,
   out.tx.setZero(3 * num_paths, pair_cols);
   out.z.setZero(2 * static_cast<Eigen::Index>(num_paths) * ns, nq);
   const double ts = pulse_.samplePeriod_s();
+  std::vector<radio::Direction> aoa(use.size()), aod(use.size());
+  for (std::size_t k = 0; k < use.size(); ++k) {
+    aoa[k] = paths[static_cast<std::size_t>(use[k])].aoa_local;
+    aod[k] = paths[static_cast<std::size_t>(use[k])].aod_local;
+  }
+  // Receive side: whitened L_m^{-1} W_m^H a_r and its angle derivatives; transmit side
+  // a_t^H F_m = conj(F_m^H a_t).
+  const Responses r = responses(m.combiners_horizontal, m.combiners_vertical, aoa, derivatives);
+  const Responses t = responses(m.precoders_horizontal, m.precoders_vertical, aod, derivatives);
   Eigen::Matrix<cd, Eigen::Dynamic, 3> rx(pair_cols, 3);
   Eigen::Matrix<cd, Eigen::Dynamic, 3> whitened(ns, 3);
   for (int k = 0; k < num_paths; ++k) {
     const LocalPath& p = paths[static_cast<std::size_t>(use[static_cast<std::size_t>(k)])];
-    // Receive side: whitened L_m^{-1} W_m^H a_r and its angle derivatives.
-    const Responses r =
-        responses(m.combiners_horizontal, m.combiners_vertical, p.aoa_local, derivatives);
-    rx.col(0) = r.value;
+    rx.col(0) = r.value.col(k);
     if (derivatives) {
-      rx.col(1) = r.d_az;
-      rx.col(2) = r.d_el;
+      rx.col(1) = r.d_az.col(k);
+      rx.col(2) = r.d_el.col(k);
     }
     for (int pm = 0; pm < num_pairs; ++pm) {
       const Eigen::Index c = static_cast<Eigen::Index>(pm) * ns;
       whitened.leftCols(num_rx).noalias() = m.whiteningInverse(pm) * rx.block(c, 0, ns, num_rx);
       out.rx.block(3 * k, c, num_rx, ns) = whitened.leftCols(num_rx).transpose();
     }
-    // Transmit side: a_t^H F_m = conj(F_m^H a_t).
-    const Responses t =
-        responses(m.precoders_horizontal, m.precoders_vertical, p.aod_local, derivatives);
-    out.tx.row(3 * k) = t.value.conjugate().transpose();
+    out.tx.row(3 * k) = t.value.col(k).conjugate().transpose();
     if (derivatives) {
-      out.tx.row(3 * k + 1) = t.d_az.conjugate().transpose();
-      out.tx.row(3 * k + 2) = t.d_el.conjugate().transpose();
+      out.tx.row(3 * k + 1) = t.d_az.col(k).conjugate().transpose();
+      out.tx.row(3 * k + 2) = t.d_el.col(k).conjugate().transpose();
     }
     // Pulse-delayed pilots Z and dZ / d(tau / T_s) = -T_s sum_d f_p'(d T_s - tau) S_d.
     auto z = out.z.middleRows(2 * static_cast<Eigen::Index>(k) * ns, ns);
@@ -155,10 +172,17 @@ ChannelFisher::Atoms ChannelFisher::atoms(const std::vector<LocalPath>& paths,
 Eigen::MatrixXd ChannelFisher::information(const std::vector<LocalPath>& paths,
                                            const std::vector<int>& use, const Atoms& at,
                                            const radio::ArrayMeasurements& m,
-                                           const radio::Measurements& all) const {
+                                           const radio::Measurements& all,
+                                           Workspace* workspace) const {
   const int num_paths = static_cast<int>(use.size());
   const int ns = m.num_streams;
   const Eigen::Index num_pairs = m.num_measurements;
+  Workspace local;
+  Workspace& w = workspace ? *workspace : local;
+  const auto view = [](Eigen::VectorXcd& storage, Eigen::Index rows, Eigen::Index cols) {
+    if (storage.size() < rows * cols) storage.resize(rows * cols);
+    return Eigen::Map<Eigen::MatrixXcd>(storage.data(), rows, cols);
+  };
   // Six distinct derivative atoms per path (Im alpha is j times the Re alpha atom): tau,
   // aoa_az, aoa_el, aod_az, aod_el, gain; each the outer product of a receive vector (kRx: r,
   // dr/daz, dr/del) and a row (kTx: t, dt/daz, dt/del) times kZ (Z or dZ).
@@ -178,13 +202,17 @@ Eigen::MatrixXd ChannelFisher::information(const std::vector<LocalPath>& paths,
     for (int b = 0; b < kYAtoms; ++b)
       if (kYTx[b] == kTx[a] && kYZ[b] == kZ[a]) y_of_atom[a] = b;
   const int nx = 3 * num_paths, ny = kYAtoms * num_paths;
-  const Eigen::MatrixXcd k_all = at.z.conjugate() * at.z.transpose();
+  // K = conj(Z) conj(Z)^H: its lower triangle as a rank update (half the product), then mirrored.
+  auto k_all = view(w.k_all, at.z.rows(), at.z.rows());
+  k_all.setZero();
+  k_all.selfadjointView<Eigen::Lower>().rankUpdate(at.z.conjugate());
+  k_all.triangularView<Eigen::StrictlyUpper>() = k_all.adjoint();
   // H(i, j) = sum_m (x_i^H x_j)_m (y_i^H y_j)_m = <D_i, D_j> of the unit-coefficient
   // derivatives. Both inner products are formed for every pair m at once, as columns over m
   // (rx_m(m, s nx + a) = element s of r_a in pair m; tx_m likewise), only for a <= b (they are
   // Hermitian in the atoms), and H is a sum over m of their products.
-  Eigen::MatrixXcd rx_m(num_pairs, static_cast<Eigen::Index>(ns) * nx);
-  Eigen::MatrixXcd tx_m(num_pairs, static_cast<Eigen::Index>(ns) * ny);
+  auto rx_m = view(w.rx, num_pairs, static_cast<Eigen::Index>(ns) * nx);
+  auto tx_m = view(w.tx, num_pairs, static_cast<Eigen::Index>(ns) * ny);
   for (Eigen::Index pm = 0; pm < num_pairs; ++pm)
     for (int s = 0; s < ns; ++s) {
       const Eigen::Index c = pm * ns + s;
@@ -196,7 +224,7 @@ Eigen::MatrixXd ChannelFisher::information(const std::vector<LocalPath>& paths,
   const auto xcol = [&](int s, int a) { return rx_m.col(static_cast<Eigen::Index>(s) * nx + a); };
   const auto tcol = [&](int s, int j) { return tx_m.col(static_cast<Eigen::Index>(s) * ny + j); };
   // xg(:, a nx + b) = (x_a^H x_b)_m.
-  Eigen::MatrixXcd xg(num_pairs, static_cast<Eigen::Index>(nx) * nx);
+  auto xg = view(w.x_gram, num_pairs, static_cast<Eigen::Index>(nx) * nx);
   for (int b = 0; b < nx; ++b)
     for (int a = 0; a <= b; ++a) {
       auto g = xg.col(static_cast<Eigen::Index>(a) * nx + b);
@@ -210,11 +238,13 @@ Eigen::MatrixXd ChannelFisher::information(const std::vector<LocalPath>& paths,
   const auto z_row = [&](int j) {  // first row of atom j's Z block in K
     return static_cast<Eigen::Index>(2 * (j / kYAtoms) + kYZ[j % kYAtoms]) * ns;
   };
-  Eigen::MatrixXcd yg(num_pairs, static_cast<Eigen::Index>(ny) * ny);
-  Eigen::MatrixXcd tj(num_pairs, ns), ku;
+  auto yg = view(w.y_gram, num_pairs, static_cast<Eigen::Index>(ny) * ny);
+  auto tj = view(w.t_atom, num_pairs, ns);
+  view(w.ku, num_pairs, k_all.rows());  // the largest ku below: no reallocation in the loop
   for (int j = 0; j < ny; ++j) {
     for (int s = 0; s < ns; ++s) tj.col(s) = tcol(s, j);
     const Eigen::Index rows = static_cast<Eigen::Index>(2 * (j / kYAtoms) + 2) * ns;
+    auto ku = view(w.ku, num_pairs, rows);
     ku.noalias() = tj * k_all.block(0, z_row(j), rows, ns).transpose();
     for (int i = 0; i <= j; ++i) {
       auto g = yg.col(static_cast<Eigen::Index>(i) * ny + j);
@@ -284,7 +314,7 @@ Eigen::MatrixXd ChannelFisher::fullInformation(const std::vector<LocalPath>& pat
     return Eigen::MatrixXd::Zero(7 * static_cast<Eigen::Index>(paths.size()),
                                  7 * static_cast<Eigen::Index>(paths.size()));
   const std::vector<int> use = allPaths(paths.size());
-  return information(paths, use, atoms(paths, use, m, all, true), m, all);
+  return information(paths, use, atoms(paths, use, m, all, true), m, all, nullptr);
 }
 
 Eigen::MatrixXcd ChannelFisher::mean(const std::vector<LocalPath>& paths,
@@ -310,7 +340,8 @@ Eigen::MatrixXcd ChannelFisher::mean(const std::vector<LocalPath>& paths,
 
 ArrayChannelFisher ChannelFisher::compute(const std::vector<LocalPath>& paths,
                                           const radio::ArrayMeasurements& m,
-                                          const radio::Measurements& all) const {
+                                          const radio::Measurements& all,
+                                          Workspace* workspace) const {
   ArrayChannelFisher out;
   out.bounds.assign(paths.size(), PathBound{});
   out.energy_snr.assign(paths.size(), 0.0);
@@ -354,7 +385,8 @@ ArrayChannelFisher ChannelFisher::compute(const std::vector<LocalPath>& paths,
   out.paths = use;
   if (use.empty()) return out;
   const int num_paths = static_cast<int>(use.size());
-  const Eigen::MatrixXd full = information(paths, use, atoms(paths, use, m, all, true), m, all);
+  const Eigen::MatrixXd full =
+      information(paths, use, atoms(paths, use, m, all, true), m, all, workspace);
   // Geometric parameters first, the gains after: then the gains are the trailing nuisance.
   const int geo = kNumPathParameters * num_paths;
   Eigen::VectorXi order(7 * num_paths);

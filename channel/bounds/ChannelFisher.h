@@ -82,6 +82,14 @@ class ChannelFisher {
                                   const radio::ArrayMeasurements& m,
                                   const radio::Measurements& all) const;
 
+  /// Scratch of the information's per-pair products (a few MB at M = 40 and 12 paths), grown to
+  /// the largest size seen: a caller that passes the same one every step does not allocate
+  /// (allocations of that size were page-faulted afresh on every call). One per concurrent
+  /// caller.
+  struct Workspace {
+    Eigen::VectorXcd rx, tx, x_gram, y_gram, k_all, t_atom, ku;
+  };
+
   /// Noise-free whitened measurements of `paths` (N_s x M Q, as ArrayMeasurements::y_whitened).
   Eigen::MatrixXcd mean(const std::vector<LocalPath>& paths, const radio::ArrayMeasurements& m,
                         const radio::Measurements& all) const;
@@ -89,7 +97,7 @@ class ChannelFisher {
   /// The paths with enough energy, their equivalent information (gains as nuisance) and the
   /// per-path bounds. An array that was not measured (M = 0) gives empty information.
   ArrayChannelFisher compute(const std::vector<LocalPath>& paths, const radio::ArrayMeasurements& m,
-                             const radio::Measurements& all) const;
+                             const radio::Measurements& all, Workspace* workspace = nullptr) const;
 
  private:
   /// The factors of every derivative, for the paths `use` (P of them):
@@ -105,7 +113,7 @@ class ChannelFisher {
               bool derivatives) const;
   Eigen::MatrixXd information(const std::vector<LocalPath>& paths, const std::vector<int>& use,
                               const Atoms& atoms, const radio::ArrayMeasurements& m,
-                              const radio::Measurements& all) const;
+                              const radio::Measurements& all, Workspace* workspace) const;
 
   ChannelFisherOptions options_;
   radio::RaisedCosinePulse pulse_;

@@ -26,7 +26,7 @@ StepBound StepBoundCalculator::compute(const radio::Measurements& measurements,
     const double t_off_s = m.window_start_rx_s - clock_error_s;
     channels_[ai] =
         fisher_.compute(ChannelFisher::localPaths(paths[ai], a, heading_rad, t_off_s, bs_, layout_),
-                        m, measurements);
+                        m, measurements, &workspaces_[ai]);
   }
   for (int a = 0; a < radio::kNumEgoArrays; ++a) {
     const std::size_t ai = static_cast<std::size_t>(a);

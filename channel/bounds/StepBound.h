@@ -38,6 +38,7 @@ class StepBoundCalculator {
   radio::BsArray bs_;
   radio::EgoArrayLayout layout_;
   mutable std::array<ArrayChannelFisher, radio::kNumEgoArrays> channels_;
+  mutable std::array<ChannelFisher::Workspace, radio::kNumEgoArrays> workspaces_;
 };
 
 }  // namespace canyon::bounds
