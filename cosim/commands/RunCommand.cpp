@@ -174,6 +174,12 @@ RunResult runScenario(const CosimConfig& config, const std::string& effective_in
   timing["driver"] = driver_ms / steps;
   timing["total"] = total_ms / steps;
   timing["total_per_step"] = percentileSummary(step_ms);
+  // The real-time budget: the share of steps whose wall time exceeded the step length.
+  const double dt_ms = config.run.dt_s * 1e3;
+  timing["over_budget_fraction"] =
+      static_cast<double>(
+          std::count_if(step_ms.begin(), step_ms.end(), [&](double ms) { return ms > dt_ms; })) /
+      std::max(1, steps);
   writeFileAtomically(dir.file("summary.json"), summaryFileText(summary));
   throwIfInterrupted();
   dir.commit();

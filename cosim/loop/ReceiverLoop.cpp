@@ -62,9 +62,19 @@ const tracker::ReceiverOutput& ReceiverLoop::step(const radio::Measurements& mea
                                                   double time_s,
                                                   const tracker::OrientationInput& orientation,
                                                   const tracker::Odometry& odometry) {
+  trackChannels(measurements);
+  return locate(time_s, orientation, odometry);
+}
+
+void ReceiverLoop::trackChannels(const radio::Measurements& measurements) {
   const auto t0 = std::chrono::steady_clock::now();
   channel_.step(measurements);
   fmomp_ms_ = tracker::msSince(t0);
+}
+
+const tracker::ReceiverOutput& ReceiverLoop::locate(double time_s,
+                                                    const tracker::OrientationInput& orientation,
+                                                    const tracker::Odometry& odometry) {
   std::vector<tracker::ArrayChannelEstimate> estimates;
   for (int a = 0; a < radio::kNumEgoArrays; ++a) estimates.push_back(channel_.estimate(a));
   tracker::ReceiverInput input;

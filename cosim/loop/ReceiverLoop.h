@@ -42,6 +42,11 @@ class ReceiverLoop {
   const tracker::ReceiverOutput& step(const radio::Measurements& measurements, double time_s,
                                       const tracker::OrientationInput& orientation,
                                       const tracker::Odometry& odometry = {});
+  /// step() in its two halves: F-MOMP on the arrays (after it the next beams and windows are
+  /// known), then the pipeline on its estimates.
+  void trackChannels(const radio::Measurements& measurements);
+  const tracker::ReceiverOutput& locate(double time_s, const tracker::OrientationInput& orientation,
+                                        const tracker::Odometry& odometry = {});
   /// F-MOMP's time of the last step, ms.
   double fmompMs() const { return fmomp_ms_; }
 

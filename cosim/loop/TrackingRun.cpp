@@ -4,6 +4,7 @@
 #include <cassert>
 #include <chrono>
 #include <cmath>
+#include <future>
 #include <limits>
 #include <stdexcept>
 
@@ -112,22 +113,31 @@ void TrackingRun::step(const channel::TrafficSnapshot& snapshot) {
   record_.steps.push_back(truthStep(snapshot));
   if (!receiver_) return;
 
-  if (crlb_) {
-    // Truth side: the bound of this step's measurements (their beams and windows). One thread:
-    // over the arrays on 2 threads it took 7.6 instead of 2.5 ms per step (default run, on the
-    // loaded 2-core machine).
-    const auto t0 = std::chrono::steady_clock::now();
-    bounds::StepBound& b = record_.steps.back().crlb;
-    b = crlb_->compute(channel_.measurements(), channel_.truePaths(), snapshot.ego.center_world_m,
-                       snapshot.ego.heading_rad, channel_.diagnostics().clock_error_s);
-    crlb_metrics_.add(
-        b,
-        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
-  }
   const tracker::Odometry odometry = odometry_.step(snapshot);
-  const tracker::ReceiverOutput& r = receiver_->step(
-      channel_.measurements(), snapshot.time_s,
-      orientationInputFor(config_.tracker.orientation, snapshot.ego.heading_rad), odometry);
+  receiver_->trackChannels(channel_.measurements());
+  // Truth side: the bound of this step's measurements (their beams and windows), on a thread of
+  // its own beside the receiver's localisation, nets and the metrics (one core each; F-MOMP had
+  // both). It reads only this step's measurements and truth, which nothing changes before it is
+  // joined, so the records do not depend on the overlap.
+  struct TimedBound {
+    bounds::StepBound bound;
+    double ms = 0.0;
+  };
+  std::future<TimedBound> bound;
+  if (crlb_)
+    bound = std::async(std::launch::async, [this, &snapshot] {
+      const auto t0 = std::chrono::steady_clock::now();
+      TimedBound b;
+      b.bound =
+          crlb_->compute(channel_.measurements(), channel_.truePaths(), snapshot.ego.center_world_m,
+                         snapshot.ego.heading_rad, channel_.diagnostics().clock_error_s);
+      b.ms =
+          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+      return b;
+    });
+  const tracker::ReceiverOutput& r = receiver_->locate(
+      snapshot.time_s, orientationInputFor(config_.tracker.orientation, snapshot.ego.heading_rad),
+      odometry);
   channel_.setReceiverRequest(receiver_->nextBeamPlans(), receiver_->nextReceiveWindows());
   addEstimates(r, odometry, &record_.steps.back());
   fmomp_ms_ += receiver_->fmompMs();
@@ -158,6 +168,11 @@ void TrackingRun::step(const channel::TrafficSnapshot& snapshot) {
   road_heading_error_deg_.push_back(heading_error_deg(kRoadDirectionRad));
   if (r.ekf_valid) ekf_heading_error_deg_.push_back(heading_error_deg(r.ekf_heading_rad));
   if (r.fused_valid) fused_heading_error_deg_.push_back(heading_error_deg(r.fused_heading_rad));
+  if (bound.valid()) {
+    TimedBound b = bound.get();
+    record_.steps.back().crlb = std::move(b.bound);
+    crlb_metrics_.add(record_.steps.back().crlb, b.ms);
+  }
   tracking_->write(trackingCsvRow(snapshot.step, r, truth, clock_error_s,
                                   crlb_ ? &record_.steps.back().crlb : nullptr,
                                   config_.tracker.fused));
