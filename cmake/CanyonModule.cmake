@@ -72,6 +72,11 @@ function(canyon_module_library target)
   endif()
   target_include_directories(${target} ${scope} $<BUILD_INTERFACE:${CANYON_SOURCE_DIR}>)
   target_compile_features(${target} ${scope} cxx_std_20)  # the headers are C++20
+  # Installed consumers compile the headers for the library's instruction set: Eigen's packet
+  # width and the alignment of fixed-size members follow it (cmake/CanyonIsa.cmake).
+  if(CANYON_ISA_FLAG)
+    target_compile_options(${target} ${scope} $<INSTALL_INTERFACE:${CANYON_ISA_FLAG}>)
+  endif()
   if(headers)
     target_sources(${target} ${scope} FILE_SET HEADERS BASE_DIRS ${CANYON_SOURCE_DIR}
                    FILES ${headers})
