@@ -26,7 +26,7 @@ StepBound StepBoundCalculator::compute(const radio::Measurements& measurements,
     const double t_off_s = m.window_start_rx_s - clock_error_s;
     channels_[ai] =
         fisher_.compute(ChannelFisher::localPaths(paths[ai], a, heading_rad, t_off_s, bs_, layout_),
-                        m, measurements);
+                        m, measurements, &workspaces_[ai]);
   }
   for (int a = 0; a < radio::kNumEgoArrays; ++a) {
     const std::size_t ai = static_cast<std::size_t>(a);
@@ -48,7 +48,8 @@ StepBound StepBoundCalculator::compute(const radio::Measurements& measurements,
       out.reference_path_los[ai] = paths[ai][static_cast<std::size_t>(best)].order == 0;
     }
   }
-  out.pose = poseBound(channels_, paths, center_m, heading_rad, bs_, layout_);
+  out.pose =
+      poseBound(channels_, paths, center_m, heading_rad, bs_, layout_, fisher_.options().inverse);
   return out;
 }
 

@@ -231,6 +231,12 @@ RunResult ScenarioRun::finish() {
   timing["driver"] = r.driver_ms / steps;
   timing["total"] = total_ms / steps;
   timing["total_per_step"] = percentileSummary(r.step_ms);
+  // The real-time budget: the share of steps whose wall time exceeded the step length.
+  const double dt_ms = r.config.run.dt_s * 1e3;
+  timing["over_budget_fraction"] =
+      static_cast<double>(std::count_if(r.step_ms.begin(), r.step_ms.end(),
+                                        [&](double ms) { return ms > dt_ms; })) /
+      std::max(1, steps);
   writeFileAtomically(r.dir.file("summary.json"), summaryFileText(summary));
   throwIfInterrupted();
   r.dir.commit();
