@@ -45,6 +45,9 @@ struct ArrayMeasurements {
   /// has pseudo time of arrival tau + window_start_rx_s = t + clock error.
   double window_start_rx_s = 0.0;
   bool window_acquired = false;  ///< true when the window came from the coarse synchronisation
+  /// True when this step's acquisition search detected no arrival (AcquisitionDetector.h): no
+  /// timing, so nothing was measured (M = 0); the receiver searches again next step.
+  bool acquisition_missed = false;
 
   /// breve Y_m, N_s x Q (m = 0..M-1).
   Eigen::MatrixXcd::ConstColsBlockXpr y(int m) const {

@@ -86,6 +86,22 @@ bool RadioOptions::IsValid(std::string* why) const {
   if (!(timing_guard_s >= 0.0 && timing_guard_s <= max_guard_s))
     return fail(why, describe("timing_guard_s", timing_guard_s,
                               "in [0, (num_taps - 1) * sample_period_s] (s)"));
+  if (acquisition_timing != AcquisitionTiming::kDetected &&
+      acquisition_timing != AcquisitionTiming::kTrueForEvaluation)
+    return fail(why, describe("acquisition_timing", static_cast<int>(acquisition_timing),
+                              "detected (0) or true_for_evaluation (1)"));
+  if (!std::isfinite(acquisition_search_start_s))
+    return fail(why,
+                describe("acquisition_search_start_s", acquisition_search_start_s, "finite (s)"));
+  if (acquisition_search_lags < 1)
+    return fail(why, describe("acquisition_search_lags", acquisition_search_lags, ">= 1"));
+  if (!(acquisition_false_alarm_probability > 0.0 && acquisition_false_alarm_probability < 1.0))
+    return fail(why, describe("acquisition_false_alarm_probability",
+                              acquisition_false_alarm_probability, "in (0, 1)"));
+  if (!(acquisition_search_back_s >= 0.0 &&
+        acquisition_search_back_s <= max_guard_s - timing_guard_s + 1e-15))
+    return fail(why, describe("acquisition_search_back_s", acquisition_search_back_s,
+                              "in [0, (num_taps - 1) * sample_period_s - timing_guard_s] (s)"));
   return true;
 }
 

@@ -9,6 +9,15 @@
 // Static, known facts: both the measurement synthesizer and the tracker read them.
 namespace canyon::radio {
 
+/// Where the window goes at initial access and re-acquisition.
+enum class AcquisitionTiming : std::uint8_t {
+  /// From the receiver's own threshold detector on the acquisition search
+  /// (AcquisitionDetector.h): jitter, late locks on a strong later path, misses at low SNR.
+  kDetected,
+  /// Evaluation only: timing_guard_s before the true first arrival (reads the truth).
+  kTrueForEvaluation,
+};
+
 struct RadioOptions {
   double carrier_hz = 73e9;       ///< carrier frequency f_c, Hz, > 0
   double bandwidth_hz = 1e9;      ///< noise bandwidth B_c, Hz, > 0
@@ -37,6 +46,21 @@ struct RadioOptions {
   /// At acquisition the receiver's window starts this long before the first arrival (then
   /// rounded down to a sample of the receiver's clock); s, in [0, (N_d - 1) T_s].
   double timing_guard_s = 2e-9;
+  /// How the acquisition window is placed (AcquisitionTiming).
+  AcquisitionTiming acquisition_timing = AcquisitionTiming::kDetected;
+  /// The acquisition search: D lags of T_s from this start on the receiver's clock; the BS's
+  /// frame starts at 0 on it up to the clock error, so 1024 lags of 1 ns cover paths up to
+  /// 307 m. s, finite; >= 1 lags.
+  double acquisition_search_start_s = 0.0;
+  int acquisition_search_lags = 1024;
+  /// Probability of a false alarm somewhere in a signal-free search window, (0, 1): sets the
+  /// detector's threshold from the noise statistics (AcquisitionDetector.h).
+  double acquisition_false_alarm_probability = 1e-3;
+  /// The detector's search-back window: the first arrival is the earliest lag above the
+  /// threshold at most this long before the strongest lag; s, in [0, (N_d - 1) T_s -
+  /// timing_guard_s], so that the strongest path stays inside the window (28 ns + 2 ns guard in
+  /// 32 taps of 1 ns).
+  double acquisition_search_back_s = 28e-9;
   /// Seed of the radio's random streams (noise per step and array, clock offset); cosim
   /// derives it from the run's seed. Any value.
   std::uint64_t seed = 1;

@@ -3,18 +3,22 @@
 #include <cmath>
 
 // Where the receiver's N_d-tap window starts, on the receiver's own clock. A receiver decision,
-// like the beams: at acquisition the front end's coarse timing synchronisation places the
-// window `RadioOptions::timing_guard_s` before the first arrival and rounds down to a sample of
-// its clock; while tracking, the tracker moves it from its own estimates (it knows where it put
-// the window). Tap d of array a then samples true time start_rx_s + d T_s - clock_error, so a
-// path of true time of arrival t lies at
+// like the beams: at acquisition the front end's coarse timing synchronisation searches the
+// acquisition signal over a longer window, detects the first arrival with a threshold set from
+// the noise statistics (AcquisitionDetector.h) and places the window
+// `RadioOptions::timing_guard_s` before it, rounded down to a sample of its clock (a miss: no
+// timing, nothing measured, search again); while tracking, the tracker moves it from its own
+// estimates (it knows where it put the window). RadioOptions::acquisition_timing =
+// kTrueForEvaluation puts it before the true first arrival instead (evaluation only). Tap d of
+// array a then samples true time start_rx_s + d T_s - clock_error, so a path of true time of
+// arrival t lies at
 //   tau = t - t_off,  t_off = start_rx_s - clock_error        (eq. chan_mod)
 // inside the window, and the tracker's pseudo time of arrival tau + start_rx_s = t + clock_error
 // carries one unknown, the vehicle's clock error, common to the four arrays.
 namespace canyon::radio {
 
 struct ReceiveWindow {
-  /// True: coarse synchronisation on this step's first arrival (initial access, reacquisition).
+  /// True: coarse synchronisation on this step's signal (initial access, reacquisition).
   bool acquire = true;
   /// Start of tap 0 on the receiver's clock, s; used when `acquire` is false.
   double start_rx_s = 0.0;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <limits>
 
 #include "channel/radio/Constants.h"
 
@@ -19,6 +20,8 @@ double elementGainDbi(ElementPattern pattern, double az_world_rad, double el_rad
 double elementGainDbiOffBoresight(ElementPattern pattern, double phi_off_boresight_rad,
                                   double el_rad) {
   if (pattern == ElementPattern::kIsotropic) return 0.0;
+  if (pattern == ElementPattern::k3gpp38901OnBody && std::abs(phi_off_boresight_rad) > 0.5 * kPi)
+    return -std::numeric_limits<double>::infinity();
   const double phi_deg = radToDeg(phi_off_boresight_rad);
   const double theta_deg = 90.0 - radToDeg(el_rad);  // zenith angle
   const double a_h = -std::min(12.0 * (phi_deg / k3gppBeamwidthDeg) * (phi_deg / k3gppBeamwidthDeg),
@@ -36,7 +39,15 @@ double elementPowerGain(ElementPattern pattern, double az_world_rad, double el_r
 }
 
 const char* elementPatternName(ElementPattern pattern) {
-  return pattern == ElementPattern::kIsotropic ? "isotropic" : "3gpp38901";
+  switch (pattern) {
+    case ElementPattern::kIsotropic:
+      return "isotropic";
+    case ElementPattern::k3gpp38901:
+      return "3gpp38901";
+    case ElementPattern::k3gpp38901OnBody:
+      return "3gpp38901_on_body";
+  }
+  return "3gpp38901";
 }
 
 bool parseElementPattern(const char* name, ElementPattern* out) {
@@ -46,6 +57,10 @@ bool parseElementPattern(const char* name, ElementPattern* out) {
   }
   if (std::strcmp(name, "3gpp38901") == 0 || std::strcmp(name, "3gpp") == 0) {
     *out = ElementPattern::k3gpp38901;
+    return true;
+  }
+  if (std::strcmp(name, "3gpp38901_on_body") == 0) {
+    *out = ElementPattern::k3gpp38901OnBody;
     return true;
   }
   return false;

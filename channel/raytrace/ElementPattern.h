@@ -9,6 +9,12 @@ namespace canyon::channel {
 enum class ElementPattern : std::uint8_t {
   kIsotropic,  ///< 0 dBi in every direction
   k3gpp38901,  ///< 3GPP TR 38.901 Table 7.3-1, 8 dBi, 65 deg beamwidths, 30 dB front-back
+  /// k3gpp38901 mounted on a conducting body (the car's metal skin as the panel's ground
+  /// plane): the same in the front half-space, nothing from behind the panel's plane
+  /// (|az - boresight| > 90 deg). The 30 dB floor of k3gpp38901 is the back lobe of a
+  /// free-standing panel; behind a panel on the body lies the body (docs/ray_tracer.md, "The
+  /// ego's body").
+  k3gpp38901OnBody,
 };
 
 /// 3GPP TR 38.901 Table 7.3-1 constants.
@@ -20,7 +26,8 @@ inline constexpr double k3gppSideLobeDb = 30.0;    ///< SLA_V and A_max (front-b
 /// element whose boresight is horizontal at azimuth `boresight_az_world_rad`. With
 /// phi = az - boresight (wrapped to [-pi, pi]) and zenith angle theta = 90 deg - el:
 ///   A_H(phi) = -min(12 (phi / 65 deg)^2, 30), A_V(theta) = -min(12 ((theta - 90) / 65)^2, 30),
-///   G = 8 dBi - min(-(A_V + A_H), 30).
+///   G = 8 dBi - min(-(A_V + A_H), 30);
+/// k3gpp38901OnBody: G as above for |phi| <= 90 deg, -infinity (power gain 0) behind.
 double elementGainDbi(ElementPattern pattern, double az_world_rad, double el_rad,
                       double boresight_az_world_rad);
 
@@ -33,7 +40,7 @@ double elementGainDbiOffBoresight(ElementPattern pattern, double phi_off_boresig
 double elementPowerGain(ElementPattern pattern, double az_world_rad, double el_rad,
                         double boresight_az_world_rad);
 
-/// Human-readable name ("isotropic", "3gpp38901") and its parser.
+/// Human-readable name ("isotropic", "3gpp38901", "3gpp38901_on_body") and its parser.
 const char* elementPatternName(ElementPattern pattern);
 bool parseElementPattern(const char* name, ElementPattern* out);
 

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
+#include <tuple>
 #include <utility>
 
 #ifdef _OPENMP
@@ -96,6 +97,16 @@ bool ImageMethodTracerOptions::IsValid(std::string* why) const {
   if (diffraction_max_paths < 1 || diffraction_max_paths > 4096)
     return bad("diffraction_max_paths = " + std::to_string(diffraction_max_paths) +
                " is out of range [1, 4096]");
+  for (const auto& [name, value, hi] :
+       {std::tuple<const char*, double, double>{"ego_length_m", ego_length_m, 30.0},
+        {"ego_width_m", ego_width_m, 5.0},
+        {"ego_height_m", ego_height_m, 5.0}}) {
+    if (!(value > 0.0 && value <= hi)) {
+      std::ostringstream msg;
+      msg << name << " = " << value << " is out of range (0, " << hi << "] m";
+      return bad(msg.str());
+    }
+  }
   std::string er_why;
   if (!ground_scattering.IsValid(&er_why, "ground_scattering.")) return bad(er_why);
   if (!vehicle_scattering.IsValid(&er_why, "vehicle_scattering.")) return bad(er_why);
@@ -124,6 +135,24 @@ ImageMethodTracer::ImageMethodTracer(Scene scene, radio::BsArray bs, radio::EgoA
     : scene_(std::move(scene)), bs_(std::move(bs)), layout_(std::move(layout)), options_(options) {
   std::string why;
   if (!options_.IsValidFor(scene_, &why)) throw std::invalid_argument(why);
+  if (options_.ego_body) {
+    // An array inside its own body would receive nothing; on the outline is where it belongs.
+    constexpr double kTolM = 1e-9;
+    for (const radio::RoofArray& a : layout_.arrays) {
+      const bool inside = std::abs(a.offset_vehicle_m.x()) < 0.5 * options_.ego_length_m - kTolM &&
+                          std::abs(a.offset_vehicle_m.y()) < 0.5 * options_.ego_width_m - kTolM &&
+                          layout_.height_m < options_.ego_height_m - kTolM;
+      if (inside) {
+        std::ostringstream msg;
+        msg << "ImageMethodTracerOptions.ego_body: array '" << a.name << "' at ("
+            << a.offset_vehicle_m.x() << ", " << a.offset_vehicle_m.y() << ", " << layout_.height_m
+            << ") m lies inside the ego's body (" << options_.ego_length_m << " x "
+            << options_.ego_width_m << " x " << options_.ego_height_m
+            << " m); the arrays must be on or outside it";
+        throw std::invalid_argument(msg.str());
+      }
+    }
+  }
   wavelength_m_ = kSpeedOfLight_mps / options_.carrier_hz;
   min_power_linear_ = std::pow(10.0, 0.1 * options_.min_path_gain_db);
   for (int m = 0; m < kNumMaterials; ++m) {
@@ -544,7 +573,8 @@ bool ImageMethodTracer::tracePath(const ImageNode& leaf, const Eigen::Vector3d& 
   // exp(-j 2 pi L / lambda), the phase reduced first for accuracy.
   const double phase = -2.0 * kPi * std::fmod(length_m / wavelength_m_, 1.0);
   path->gain = amplitude * polarisation * std::polar(1.0, phase);
-  if (std::norm(path->gain) < min_power_linear_) return false;
+  // Zero: behind a body-mounted element (ElementPattern::k3gpp38901OnBody), nothing arrives.
+  if (!(std::norm(path->gain) > 0.0) || std::norm(path->gain) < min_power_linear_) return false;
 
   // Blockage of every segment, ignoring the pieces the segment's end faces bound.
   for (int i = 0; i <= k; ++i) {
@@ -633,6 +663,15 @@ void ImageMethodTracer::paths(const TrafficSnapshot& snapshot, PathSet* out) {
   scene_.setVehicles(snapshot.others);
   const Eigen::Vector2d& centre = snapshot.ego.center_world_m;
   const double heading = snapshot.ego.heading_rad;
+  if (options_.ego_body) {
+    VehicleBox body;
+    body.center_world_m = centre;
+    body.heading_rad = heading;
+    body.length_m = options_.ego_length_m;
+    body.width_m = options_.ego_width_m;
+    body.height_m = options_.ego_height_m;
+    scene_.addEgoBody(body);
+  }
   // Sphere around the 4 arrays, for pruning the last reflection.
   rx_centre_world_m_ = Eigen::Vector3d(centre.x(), centre.y(), layout_.height_m);
   rx_radius_m_ = 0.0;

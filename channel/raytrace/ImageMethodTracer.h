@@ -101,6 +101,16 @@ struct ImageMethodTracerOptions {
   /// Strongest diffracted paths kept per array, [1, 4096].
   int diffraction_max_paths = 16;
 
+  // The ego's own body (docs/ray_tracer.md, "The ego's body"); off by default.
+  /// The ego is a box (ego_length_m x ego_width_m x ego_height_m, centred on the vehicle's
+  /// centre, standing on the ground) that blocks every segment of every path through it, as
+  /// the other vehicles do; it has no reflecting faces and no diffracting edges of its own (its
+  /// arrays sit on its outline). The arrays must lie on or outside it.
+  bool ego_body = false;
+  double ego_length_m = 5.0;  ///< (0, 30] m; 3GPP TR 37.885 passenger car: 5 x 2 x 1.6 m
+  double ego_width_m = 2.0;   ///< (0, 5] m
+  double ego_height_m = 1.6;  ///< (0, 5] m
+
   /// Whether every field is in range; otherwise names the field and its range in `why`.
   bool IsValid(std::string* why) const;
   /// IsValid, and every material of `scene` (buildings) is valid at the carrier.

@@ -298,42 +298,49 @@ void Scene::addVehicleFace(int vehicle, int local_index, const Eigen::Vector3d& 
   faces_.push_back(f);
 }
 
+int Scene::appendBoxBlocker(const VehicleBox& v, int owner) {
+  assert(v.length_m > 0.0 && v.width_m > 0.0 && v.height_m > 0.0);
+  assert(v.center_world_m.allFinite() && std::isfinite(v.heading_rad));
+  const double half_l = 0.5 * v.length_m, half_w = 0.5 * v.width_m;
+  const Eigen::Vector2d fwd(std::cos(v.heading_rad), std::sin(v.heading_rad));
+  const Eigen::Vector2d left(-fwd.y(), fwd.x());
+  const Eigen::Vector2d& c = v.center_world_m;
+  Blocker b;
+  b.kind = SurfaceKind::kVehicle;
+  b.owner = owner;
+  b.edge_begin = static_cast<int>(edges_.size());
+  b.edge_count = 4;
+  const std::array<std::pair<Eigen::Vector2d, double>, 4> sides{
+      {{fwd, half_l}, {-fwd, half_l}, {-left, half_w}, {left, half_w}}};
+  for (const auto& [normal, half] : sides) {
+    HalfPlane2 hp;
+    hp.normal = normal;
+    hp.offset_m = normal.dot(c) + half;
+    edges_.push_back(hp);
+  }
+  const double ex = std::abs(fwd.x()) * half_l + std::abs(left.x()) * half_w;
+  const double ey = std::abs(fwd.y()) * half_l + std::abs(left.y()) * half_w;
+  b.box_min_world_m = Eigen::Vector3d(c.x() - ex, c.y() - ey, 0.0);
+  b.box_max_world_m = Eigen::Vector3d(c.x() + ex, c.y() + ey, v.height_m);
+  blockers_.push_back(b);
+  return static_cast<int>(blockers_.size()) - 1;
+}
+
 void Scene::setVehicles(const std::vector<VehicleBox>& vehicles) {
   faces_.resize(static_cast<std::size_t>(num_static_faces_));
   blockers_.resize(static_cast<std::size_t>(num_static_blockers_));
   edges_.resize(static_cast<std::size_t>(num_static_edges_));
+  has_ego_body_ = false;
   vehicle_ids_.resize(vehicles.size());
   for (std::size_t k = 0; k < vehicles.size(); ++k) {
     const VehicleBox& v = vehicles[k];
-    assert(v.length_m > 0.0 && v.width_m > 0.0 && v.height_m > 0.0);
-    assert(v.center_world_m.allFinite() && std::isfinite(v.heading_rad));
     vehicle_ids_[k] = v.id;
     const int vehicle = static_cast<int>(k);
+    const int blocker = appendBoxBlocker(v, vehicle);
     const double half_l = 0.5 * v.length_m, half_w = 0.5 * v.width_m, h = v.height_m;
     const Eigen::Vector2d fwd(std::cos(v.heading_rad), std::sin(v.heading_rad));
     const Eigen::Vector2d left(-fwd.y(), fwd.x());
     const Eigen::Vector2d& c = v.center_world_m;
-
-    Blocker b;
-    b.kind = SurfaceKind::kVehicle;
-    b.owner = vehicle;
-    b.edge_begin = static_cast<int>(edges_.size());
-    b.edge_count = 4;
-    const std::array<std::pair<Eigen::Vector2d, double>, 4> sides{
-        {{fwd, half_l}, {-fwd, half_l}, {-left, half_w}, {left, half_w}}};
-    for (const auto& [normal, half] : sides) {
-      HalfPlane2 hp;
-      hp.normal = normal;
-      hp.offset_m = normal.dot(c) + half;
-      edges_.push_back(hp);
-    }
-    const double ex = std::abs(fwd.x()) * half_l + std::abs(left.x()) * half_w;
-    const double ey = std::abs(fwd.y()) * half_l + std::abs(left.y()) * half_w;
-    b.box_min_world_m = Eigen::Vector3d(c.x() - ex, c.y() - ey, 0.0);
-    b.box_max_world_m = Eigen::Vector3d(c.x() + ex, c.y() + ey, h);
-    const int blocker = static_cast<int>(blockers_.size());
-    blockers_.push_back(b);
-
     const Eigen::Vector3d f3(fwd.x(), fwd.y(), 0.0), l3(left.x(), left.y(), 0.0);
     const Eigen::Vector3d z = Eigen::Vector3d::UnitZ();
     const Eigen::Vector3d c3(c.x(), c.y(), 0.0);
@@ -348,6 +355,12 @@ void Scene::setVehicles(const std::vector<VehicleBox>& vehicles) {
     addVehicleFace(vehicle, kVehicleRoof, z, c3 - half_l * f3 - half_w * l3 + h * z, f3, v.length_m,
                    l3, v.width_m, blocker);
   }
+}
+
+void Scene::addEgoBody(const VehicleBox& body) {
+  assert(!has_ego_body_);
+  appendBoxBlocker(body, -1);
+  has_ego_body_ = true;
 }
 
 bool Scene::faceContains(int face, const Eigen::Vector3d& p, double tolerance_m) const {

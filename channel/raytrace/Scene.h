@@ -106,6 +106,12 @@ class Scene {
   /// buffer may allocate when they change).
   void setVehicles(const std::vector<VehicleBox>& vehicles);
 
+  /// Adds the ego's own body after setVehicles (which removes it again): the box `body` as a
+  /// blocker only, with no reflecting faces and no edges (docs/ray_tracer.md, "The ego's
+  /// body"). Its blocker is the last one; segmentBlocked and segmentBlockedByVehicles test it.
+  void addEgoBody(const VehicleBox& body);
+  bool hasEgoBody() const { return has_ego_body_; }
+
   const std::vector<Building>& buildings() const { return buildings_; }
   const std::vector<Face>& faces() const { return faces_; }
   const std::vector<Blocker>& blockers() const { return blockers_; }
@@ -144,6 +150,8 @@ class Scene {
                       const Eigen::Vector3d& origin, const Eigen::Vector3d& axis_u, double length_u,
                       const Eigen::Vector3d& axis_v, double length_v, int blocker);
   static void finishFace(Face* face);
+  /// Appends the box's blocker (and its 4 edge half-planes); returns its index.
+  int appendBoxBlocker(const VehicleBox& box, int owner);
   bool segmentBlockedFrom(int first_blocker, const Eigen::Vector3d& a_world_m,
                           const Eigen::Vector3d& b_world_m, int face_a, int face_b) const;
 
@@ -155,6 +163,7 @@ class Scene {
   int num_static_faces_ = 1;
   int num_static_blockers_ = 0;
   int num_static_edges_ = 0;
+  bool has_ego_body_ = false;
 };
 
 }  // namespace canyon::channel

@@ -32,6 +32,14 @@ struct ArrayDiagnostics {
   double measured_snr_db = -std::numeric_limits<double>::infinity();
   /// Pairs m whose W_m^H W_m was singular (coincident beams) and was regularised.
   int regularised_combiners = 0;
+  /// Acquisition from the signal (RadioOptions::acquisition_timing = detected): a search ran
+  /// this step; it detected an arrival (else a miss); the detected arrival's true time minus
+  /// the earliest true arrival within 20 dB of the strongest path, s; that path lies before
+  /// the window's tap 0 (a late lock on a later path).
+  bool acquisition_searched = false;
+  bool acquisition_detected = false;
+  double acquisition_timing_error_s = std::numeric_limits<double>::quiet_NaN();
+  bool acquisition_late_lock = false;
 };
 
 struct MeasurementDiagnostics {

@@ -9,6 +9,7 @@
 
 #include <Eigen/Cholesky>
 
+#include "channel/radio/AcquisitionDetector.h"
 #include "channel/radio/Constants.h"
 #include "channel/radio/Ura.h"
 #include "channel/synthesis/RandomStreams.h"
@@ -194,24 +195,41 @@ bool MeasurementSynthesizer::synthesize(const channel::PathSet& paths,
   return true;
 }
 
+namespace {
+
+// An array that is not measured this step (no plan, or a missed acquisition): M = 0.
+void markUnmeasured(const RadioOptions& options, int ego_elements, ArrayMeasurements* out) {
+  out->num_measurements = 0;
+  out->num_streams = options.num_streams;
+  out->num_pilots = options.num_pilots;
+  out->y_whitened.resize(options.num_streams, 0);
+  out->combiners_whitened.resize(ego_elements, 0);
+  out->precoders.resize(out->precoders.rows(), 0);
+  out->whitening.resize(options.num_streams, 0);
+}
+
+}  // namespace
+
 bool MeasurementSynthesizer::synthesizeArray(int array, const std::vector<channel::Path>& paths,
                                              const BeamPlan& plan, const ReceiveWindow& window,
                                              const SynthesisStep& step, ArrayMeasurements* out,
                                              ArrayDiagnostics* diagnostics) {
   const double clock_error_s = clock_.errorAt(step.time_s);
-  const double start_rx_s = windowStart_rx_s(paths, window, clock_error_s);
-  const double t_off_s = start_rx_s - clock_error_s;  // true time of tap 0 (eq. chan_mod)
-  out->window_start_rx_s = start_rx_s;
+  // Acquisition from the signal: the window comes from the detector on the search (below), the
+  // paths are not looked at. An unmeasured array's window is just the search's start.
+  const bool detected =
+      window.acquire && options_.acquisition_timing == AcquisitionTiming::kDetected;
+  const bool search = detected && !plan.empty();
+  double start_rx_s = detected ? options_.acquisition_search_start_s
+                               : windowStart_rx_s(paths, window, clock_error_s);
   out->window_acquired = window.acquire;
+  out->acquisition_missed = false;
   if (plan.empty()) {
-    out->num_measurements = 0;
-    out->num_streams = options_.num_streams;
-    out->num_pilots = options_.num_pilots;
-    out->y_whitened.resize(options_.num_streams, 0);
-    out->combiners_whitened.resize(layout_.shape.size(), 0);
+    out->window_start_rx_s = start_rx_s;
     out->precoders.resize(bs_.shape.size(), 0);
-    out->whitening.resize(options_.num_streams, 0);
-    if (diagnostics != nullptr) fillDiagnostics(paths, t_off_s, 0.0, 0, *out, diagnostics);
+    markUnmeasured(options_, layout_.shape.size(), out);
+    if (diagnostics != nullptr)
+      fillDiagnostics(paths, start_rx_s - clock_error_s, 0.0, 0, *out, diagnostics);
     return true;
   }
   if (!planMatches(plan)) return false;
@@ -232,11 +250,9 @@ bool MeasurementSynthesizer::synthesizeArray(int array, const std::vector<channe
   out->combiners_horizontal = plan.combinerHorizontal();
   out->combiners_vertical = plan.combinerVertical();
   const int regularised = whitenCombiners(plan, &ws, out);
-  out->y_whitened.resize(ns, static_cast<Eigen::Index>(num_pairs) * nq);
 
   // Per path: the 1-D factors of the local steering vectors (AoA through heading and yaw,
-  // AoD through the BS boresight), sqrt(P_t) alpha_l, and the pulse-delayed pilot sums
-  // Z_l = sum_d f_p(d T_s - tau_l) S_d (zeta^S of eq. mult_element without sqrt(P_t)).
+  // AoD through the BS boresight) and sqrt(P_t) alpha_l.
   const UraShape& rx_shape = layout_.shape;
   const UraShape& tx_shape = bs_.shape;
   MapXcd rx_h = view(&ws.rx_h, rx_shape.columns, num_paths);
@@ -244,8 +260,6 @@ bool MeasurementSynthesizer::synthesizeArray(int array, const std::vector<channe
   MapXcd tx_h = view(&ws.tx_h, tx_shape.columns, num_paths);
   MapXcd tx_v = view(&ws.tx_v, tx_shape.rows, num_paths);
   MapXcd coef = view(&ws.coef, num_paths, 1);
-  MapXcd delayed = view(&ws.delayed, ns, static_cast<Eigen::Index>(num_paths) * nq);
-  ws.taps.resize(options_.num_taps);
   for (int l = 0; l < num_paths; ++l) {
     const channel::Path& p = paths[l];
     const Direction aoa =
@@ -256,19 +270,14 @@ bool MeasurementSynthesizer::synthesizeArray(int array, const std::vector<channe
     steeringVector1d(horizontalSpatialFrequency(aod), tx_h.col(l));
     steeringVector1d(verticalSpatialFrequency(aod), tx_v.col(l));
     coef(l, 0) = sqrt_tx_power_ * p.gain;
-    pulse_.taps(p.delay_s - t_off_s, ws.taps);  // tau_l = t_l - t_off
-    pilots_.delayedSum(ws.taps, delayed.middleCols(static_cast<Eigen::Index>(l) * nq, nq));
   }
-
-  if (num_paths == 0) {
-    out->y_whitened.setZero();
-  } else {
-    // Beam responses of every pair at once, through the Kronecker factors:
-    // W^H a_r = (W_h^H a_h) .* (W_v^H a_v), and a_t^H F = conj(F_h^H a_h .* F_v^H a_v).
-    MapXcd resp_h = view(&ws.resp_h, pair_cols, num_paths);
-    MapXcd resp_v = view(&ws.resp_v, pair_cols, num_paths);
-    MapXcd rx_resp = view(&ws.rx_resp, pair_cols, num_paths);
-    MapXcd tx_resp = view(&ws.tx_resp, pair_cols, num_paths);
+  // Beam responses of every pair at once, through the Kronecker factors:
+  // W^H a_r = (W_h^H a_h) .* (W_v^H a_v), and a_t^H F = conj(F_h^H a_h .* F_v^H a_v).
+  MapXcd resp_h = view(&ws.resp_h, pair_cols, num_paths);
+  MapXcd resp_v = view(&ws.resp_v, pair_cols, num_paths);
+  MapXcd rx_resp = view(&ws.rx_resp, pair_cols, num_paths);
+  MapXcd tx_resp = view(&ws.tx_resp, pair_cols, num_paths);
+  if (num_paths > 0) {
     const Eigen::MatrixXcd& l_inv = out->whitening;
     resp_h.noalias() = plan.combinerHorizontal().adjoint() * rx_h;
     resp_v.noalias() = plan.combinerVertical().adjoint() * rx_v;
@@ -283,7 +292,46 @@ bool MeasurementSynthesizer::synthesizeArray(int array, const std::vector<channe
     resp_h.noalias() = plan.precoderHorizontal().adjoint() * tx_h;
     resp_v.noalias() = plan.precoderVertical().adjoint() * tx_v;
     tx_resp = (resp_h.array() * resp_v.array()).conjugate();
+  }
 
+  AcquisitionSearch* found = nullptr;
+  int detected_lag = -1;
+  if (search) {
+    AcquisitionSearch& acq = ws.search;
+    searchEnergy(paths, num_pairs, ns, clock_error_s, step, array, &ws, &acq);
+    found = &acq;
+    detected_lag = detectFirstArrival(
+        acq, options_.acquisition_false_alarm_probability,
+        static_cast<int>(
+            std::floor(options_.acquisition_search_back_s / acq.sample_period_s + 1e-9)));
+    if (detected_lag < 0) {  // a miss: no timing, nothing measured this step
+      out->window_start_rx_s = acq.start_rx_s;
+      out->acquisition_missed = true;
+      markUnmeasured(options_, layout_.shape.size(), out);
+      if (diagnostics != nullptr) {
+        fillDiagnostics(paths, acq.start_rx_s - clock_error_s, 0.0, regularised, *out, diagnostics);
+        fillAcquisitionDiagnostics(paths, acq, detected_lag, clock_error_s, diagnostics);
+      }
+      return true;
+    }
+    start_rx_s = windowStartFromDetection(acq, detected_lag, options_.timing_guard_s);
+  }
+  const double t_off_s = start_rx_s - clock_error_s;  // true time of tap 0 (eq. chan_mod)
+  out->window_start_rx_s = start_rx_s;
+  out->y_whitened.resize(ns, static_cast<Eigen::Index>(num_pairs) * nq);
+
+  // The pulse-delayed pilot sums Z_l = sum_d f_p(d T_s - tau_l) S_d (zeta^S of eq.
+  // mult_element without sqrt(P_t)), tau_l = t_l - t_off.
+  MapXcd delayed = view(&ws.delayed, ns, static_cast<Eigen::Index>(num_paths) * nq);
+  ws.taps.resize(options_.num_taps);
+  for (int l = 0; l < num_paths; ++l) {
+    pulse_.taps(paths[l].delay_s - t_off_s, ws.taps);
+    pilots_.delayedSum(ws.taps, delayed.middleCols(static_cast<Eigen::Index>(l) * nq, nq));
+  }
+
+  if (num_paths == 0) {
+    out->y_whitened.setZero();
+  } else {
     // rows(:, m L + l) = ((a_t,l^H F_m) Z_l)^T for all m at once: Z_l^T T_l with
     // T_l = [a_t,l^H F_1; ...; a_t,l^H F_M]^T (N_s x M), column l of tx_resp reshaped.
     MapXcd rows = view(&ws.rows, nq, static_cast<Eigen::Index>(num_pairs) * num_paths);
@@ -310,8 +358,99 @@ bool MeasurementSynthesizer::synthesizeArray(int array, const std::vector<channe
   }
   if (diagnostics != nullptr) {
     fillDiagnostics(paths, t_off_s, signal_energy, regularised, *out, diagnostics);
+    if (found != nullptr)
+      fillAcquisitionDiagnostics(paths, *found, detected_lag, clock_error_s, diagnostics);
   }
   return true;
+}
+
+void MeasurementSynthesizer::searchEnergy(const std::vector<channel::Path>& paths, int num_pairs,
+                                          int ns, double clock_error_s, const SynthesisStep& step,
+                                          int array, Workspace* ws,
+                                          AcquisitionSearch* search) const {
+  // The correlator output of entry k = (pair m, receive stream r, pilot stream n) at lag d is
+  //   z_k[d] = sum_l A_kl f_p(d T_s - tau_l) + noise,  A_kl = [breve W_m^H a_r,l]_r sqrt(P_t)
+  //   alpha_l [a_t,l^H F_m]_n,  tau_l = t_l + clock error - s0,
+  // for a synchronisation sequence of ideal autocorrelation and energy Q / N_s per stream (the
+  // pilots' energy), so the noise is CN(0, sigma^2 N_s / Q). Its signal energy per lag is
+  // f^T G f with G_ll' = sum_k conj(A_kl) A_kl' = sum_m (R_m^H R_m)_ll' (T_m^H T_m)_ll'.
+  const int num_paths = static_cast<int>(paths.size());
+  const int lags = options_.acquisition_search_lags;
+  const double ts = options_.sample_period_s;
+  search->start_rx_s = options_.acquisition_search_start_s;
+  search->sample_period_s = ts;
+  search->entries_per_lag = num_pairs * ns * ns;
+  search->noise_variance = noise_variance_w_ * ns / options_.num_pilots;
+  search->energy.assign(static_cast<std::size_t>(lags), 0.0);
+  if (num_paths > 0) {
+    const Eigen::Index pair_cols = static_cast<Eigen::Index>(num_pairs) * ns;
+    const Eigen::Map<const Eigen::MatrixXcd> rx_resp(ws->rx_resp.data(), pair_cols, num_paths);
+    const Eigen::Map<const Eigen::MatrixXcd> tx_resp(ws->tx_resp.data(), pair_cols, num_paths);
+    Eigen::MatrixXcd& g = ws->search_gram;
+    g.setZero(num_paths, num_paths);
+    for (int m = 0; m < num_pairs; ++m) {
+      const Eigen::Index row = static_cast<Eigen::Index>(m) * ns;
+      g.array() += (rx_resp.middleRows(row, ns).adjoint() * rx_resp.middleRows(row, ns)).array() *
+                   (tx_resp.middleRows(row, ns).adjoint() * tx_resp.middleRows(row, ns)).array();
+    }
+    // Lags within the pulse's reach of each path (its tail beyond 40 T_s is below -90 dB).
+    constexpr double kReachSamples = 40.0;
+    std::vector<double>& tau = ws->search_tau;
+    tau.resize(static_cast<std::size_t>(num_paths));
+    for (int l = 0; l < num_paths; ++l)
+      tau[static_cast<std::size_t>(l)] =
+          paths[static_cast<std::size_t>(l)].delay_s + clock_error_s - search->start_rx_s;
+    std::vector<double>& f = ws->search_pulse;
+    std::vector<int>& active = ws->search_active;
+    f.resize(static_cast<std::size_t>(num_paths));
+    for (int d = 0; d < lags; ++d) {
+      active.clear();
+      for (int l = 0; l < num_paths; ++l) {
+        const double dt = d * ts - tau[static_cast<std::size_t>(l)];
+        if (std::abs(dt) > kReachSamples * ts) continue;
+        f[static_cast<std::size_t>(l)] = pulse_.value(dt);
+        active.push_back(l);
+      }
+      double e = 0.0;
+      for (int i : active)
+        for (int j : active)
+          e += f[static_cast<std::size_t>(i)] * f[static_cast<std::size_t>(j)] * g(i, j).real();
+      search->energy[static_cast<std::size_t>(d)] = std::max(e, 0.0);
+    }
+  }
+  if (options_.add_noise) {
+    // sum_k |s_k + n_k|^2 with n ~ CN(0, sigma_z^2 I_K) has the law of |sqrt(S) + n_1|^2 +
+    // sigma_z^2 Gamma(K - 1, 1) (rotate the noise onto the signal's direction): two draws per
+    // lag instead of K.
+    std::mt19937_64 rng(searchSeed(options_.seed, step.step, array));
+    std::normal_distribution<double> normal(0.0, std::sqrt(0.5 * search->noise_variance));
+    const int k = search->entries_per_lag;
+    std::gamma_distribution<double> rest(k > 1 ? k - 1 : 1, 1.0);
+    for (double& e : search->energy) {
+      const double re = std::sqrt(e) + normal(rng), im = normal(rng);
+      e = re * re + im * im + (k > 1 ? search->noise_variance * rest(rng) : 0.0);
+    }
+  }
+}
+
+void MeasurementSynthesizer::fillAcquisitionDiagnostics(const std::vector<channel::Path>& paths,
+                                                        const AcquisitionSearch& search, int lag,
+                                                        double clock_error_s,
+                                                        ArrayDiagnostics* d) const {
+  // Truth side, after the decision: how the detected timing compares with the paths.
+  d->acquisition_searched = true;
+  d->acquisition_detected = lag >= 0;
+  double strongest = 0.0;
+  for (const channel::Path& p : paths) strongest = std::max(strongest, std::norm(p.gain));
+  double first_s = std::numeric_limits<double>::infinity();
+  for (const channel::Path& p : paths)
+    if (std::norm(p.gain) >= kSignificantPathFraction * strongest)
+      first_s = std::min(first_s, p.delay_s);
+  if (lag < 0 || !std::isfinite(first_s)) return;
+  const double detected_true_s = search.start_rx_s + lag * search.sample_period_s - clock_error_s;
+  d->acquisition_timing_error_s = detected_true_s - first_s;
+  // Late: the first significant path lies before the window's tap 0.
+  d->acquisition_late_lock = first_s < d->window_offset_s;
 }
 
 bool MeasurementSynthesizer::synthesizeTapDomain(int array, const std::vector<channel::Path>& paths,

@@ -7,6 +7,7 @@
 #include <Eigen/Core>
 
 #include "channel/Path.h"
+#include "channel/radio/AcquisitionDetector.h"
 #include "channel/radio/ArrayLayout.h"
 #include "channel/radio/BeamPlan.h"
 #include "channel/radio/Measurements.h"
@@ -84,8 +85,10 @@ class MeasurementSynthesizer {
                            ArrayMeasurements* out, ArrayDiagnostics* diagnostics = nullptr) const;
 
   /// Where the window of `array` starts on the receiver's clock for this request: the
-  /// requested start, or at acquisition Ts floor((t_first + clock_error - guard) / Ts)
-  /// (0 when there is no path).
+  /// requested start, or at acquisition with AcquisitionTiming::kTrueForEvaluation
+  /// Ts floor((t_first + clock_error - guard) / Ts) (0 when there is no path). With
+  /// kDetected (the default) synthesizeArray places an acquisition window from the detector on
+  /// the acquisition search instead (AcquisitionDetector.h), never from the paths.
   double windowStart_rx_s(const std::vector<channel::Path>& paths, const ReceiveWindow& window,
                           double clock_error_s) const;
 
@@ -104,7 +107,23 @@ class MeasurementSynthesizer {
     Eigen::MatrixXcd gram, gram_v;    ///< N_s x N_s
     Eigen::MatrixXcd identity;        ///< N_s x N_s
     Eigen::VectorXd taps;             ///< N_d
+    AcquisitionSearch search;         ///< the last acquisition search
+    Eigen::MatrixXcd search_gram;     ///< L x L: G of searchEnergy
+    std::vector<double> search_tau, search_pulse;
+    std::vector<int> search_active;
   };
+  /// Paths at least this fraction of the strongest path's power (20 dB) count for the
+  /// acquisition's timing error and late locks (diagnostics only).
+  static constexpr double kSignificantPathFraction = 0.01;
+
+  /// The acquisition search's energy per lag (AcquisitionDetector.h) from the true paths, the
+  /// beam responses in `ws` (rx_resp, tx_resp of this plan) and the search noise.
+  void searchEnergy(const std::vector<channel::Path>& paths, int num_pairs, int ns,
+                    double clock_error_s, const SynthesisStep& step, int array, Workspace* ws,
+                    AcquisitionSearch* search) const;
+  void fillAcquisitionDiagnostics(const std::vector<channel::Path>& paths,
+                                  const AcquisitionSearch& search, int lag, double clock_error_s,
+                                  ArrayDiagnostics* d) const;
 
   bool planMatches(const BeamPlan& plan) const;
   /// Whitened combiners of `plan` into out->combiners_whitened and L_m^{-1} into

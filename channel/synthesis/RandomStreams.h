@@ -14,11 +14,18 @@ inline std::uint64_t splitMix64(std::uint64_t x) {
   return x ^ (x >> 31);
 }
 
-enum RadioStream : std::uint64_t { kNoiseStream = 1, kClockStream = 2 };
+enum RadioStream : std::uint64_t { kNoiseStream = 1, kClockStream = 2, kSearchStream = 3 };
 
 /// Seed of the measurement noise of `step` at ego array `array`.
 inline std::uint64_t noiseSeed(std::uint64_t radio_seed, std::int64_t step, int array) {
   const std::uint64_t base = splitMix64(splitMix64(radio_seed) ^ kNoiseStream);
+  return splitMix64(splitMix64(base ^ static_cast<std::uint64_t>(step)) ^
+                    static_cast<std::uint64_t>(array));
+}
+
+/// Seed of the acquisition search's noise of `step` at ego array `array`.
+inline std::uint64_t searchSeed(std::uint64_t radio_seed, std::int64_t step, int array) {
+  const std::uint64_t base = splitMix64(splitMix64(radio_seed) ^ kSearchStream);
   return splitMix64(splitMix64(base ^ static_cast<std::uint64_t>(step)) ^
                     static_cast<std::uint64_t>(array));
 }

@@ -25,12 +25,13 @@ ChannelStatistics channelStatistics(const std::vector<channel::Path>& paths, int
   if (max_paths < 1) throw std::invalid_argument("channelStatistics: max_paths must be >= 1");
   struct Item {
     double power, delay_s, az_rad;
+    int order;
   };
   std::vector<Item> items;
   items.reserve(paths.size());
   for (const channel::Path& p : paths) {
     const double power = std::norm(p.gain);
-    if (power > 0.0) items.push_back({power, p.delay_s, p.aoa_az_rad});
+    if (power > 0.0) items.push_back({power, p.delay_s, p.aoa_az_rad, p.order});
   }
   std::stable_sort(items.begin(), items.end(),
                    [](const Item& a, const Item& b) { return a.power > b.power; });
@@ -40,6 +41,8 @@ ChannelStatistics channelStatistics(const std::vector<channel::Path>& paths, int
   st.num_paths = static_cast<int>(items.size());
   if (items.empty()) return st;
   const double p_max = items.front().power;
+  st.los_strongest = items.front().order == 0;
+  for (const Item& it : items) st.has_los = st.has_los || it.order == 0;
   double total = 0.0;
   for (const Item& it : items) {
     const double rel_db = 10.0 * std::log10(it.power / p_max);
@@ -72,7 +75,10 @@ ChannelStatistics channelStatistics(const std::vector<channel::Path>& paths, int
 
 ChannelStatisticsMedians medianStatistics(const std::vector<ChannelStatistics>& samples) {
   std::vector<double> n10, n20, second, delay, az;
+  int los = 0, los_strongest = 0;
   for (const ChannelStatistics& s : samples) {
+    los += s.has_los ? 1 : 0;
+    los_strongest += s.los_strongest ? 1 : 0;
     if (s.num_paths == 0) continue;
     n10.push_back(s.within_10db);
     n20.push_back(s.within_20db);
@@ -83,6 +89,8 @@ ChannelStatisticsMedians medianStatistics(const std::vector<ChannelStatistics>& 
   if (n10.empty()) throw std::invalid_argument("medianStatistics: no array-snapshot has a path");
   ChannelStatisticsMedians m;
   m.samples = static_cast<int>(n10.size());
+  m.los_share = static_cast<double>(los) / static_cast<double>(samples.size());
+  m.los_strongest_share = static_cast<double>(los_strongest) / static_cast<double>(samples.size());
   m.within_10db = tracker::percentile(n10, 50);
   m.within_20db = tracker::percentile(n20, 50);
   m.second_rel_db =

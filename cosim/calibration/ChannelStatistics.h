@@ -13,6 +13,7 @@
 //   aoa_az_spread_rad         circular RMS of the AoA azimuth: mu = arg(sum w_i exp(j az_i)),
 //                             d_i = wrap(az_i - mu) in (-pi, pi],
 //                             sqrt(sum w_i d_i^2 - (sum w_i d_i)^2)
+//   has_los, los_strongest    a LOS path (order 0) is among the K strongest / is the strongest
 namespace canyon::cosim {
 
 /// The authors' export keeps the 12 strongest paths per array.
@@ -25,6 +26,8 @@ struct ChannelStatistics {
   double second_rel_db = 0.0;
   double rms_delay_spread_s = 0.0;
   double aoa_az_spread_rad = 0.0;
+  bool has_los = false;
+  bool los_strongest = false;
 };
 
 /// Statistics of the `max_paths` strongest of `paths` (any order; zero-power paths ignored).
@@ -33,9 +36,13 @@ ChannelStatistics channelStatistics(const std::vector<channel::Path>& paths,
                                     int max_paths = kComparedPathsPerArray);
 
 /// Medians over a set of array-snapshots (those with num_paths > 0; second_rel_db over those
-/// with at least 2 paths). `samples` counts the array-snapshots used.
+/// with at least 2 paths). `samples` counts the array-snapshots used; los_share and
+/// los_strongest_share are shares of all array-snapshots given (an array without paths has no
+/// LOS).
 struct ChannelStatisticsMedians {
   int samples = 0;
+  double los_share = 0.0;
+  double los_strongest_share = 0.0;
   double within_10db = 0.0;
   double within_20db = 0.0;
   double second_rel_db = 0.0;

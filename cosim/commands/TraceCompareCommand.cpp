@@ -30,22 +30,25 @@ struct Row {
   int digits;
 };
 
-std::vector<Row> rows(const TraceComparison& c) {
+std::vector<Row> rows(const ChannelStatisticsMedians& ours,
+                      const ChannelStatisticsMedians& authors) {
   return {
-      {"paths within 10 dB of the strongest", c.ours.within_10db, c.authors.within_10db, 1},
-      {"paths within 20 dB of the strongest", c.ours.within_20db, c.authors.within_20db, 1},
-      {"second strongest path relative (dB)", c.ours.second_rel_db, c.authors.second_rel_db, 1},
-      {"RMS delay spread (ns)", c.ours.rms_delay_spread_s * 1e9, c.authors.rms_delay_spread_s * 1e9,
-       2},
-      {"AoA azimuth spread at the car (deg)", c.ours.aoa_az_spread_rad * kRadToDeg,
-       c.authors.aoa_az_spread_rad * kRadToDeg, 2},
+      {"paths within 10 dB of the strongest", ours.within_10db, authors.within_10db, 1},
+      {"paths within 20 dB of the strongest", ours.within_20db, authors.within_20db, 1},
+      {"second strongest path relative (dB)", ours.second_rel_db, authors.second_rel_db, 1},
+      {"RMS delay spread (ns)", ours.rms_delay_spread_s * 1e9, authors.rms_delay_spread_s * 1e9, 2},
+      {"AoA azimuth spread at the car (deg)", ours.aoa_az_spread_rad * kRadToDeg,
+       authors.aoa_az_spread_rad * kRadToDeg, 2},
+      {"share of array-snapshots with a LOS path", ours.los_share, authors.los_share, 2},
+      {"share of array-snapshots whose strongest path is the LOS", ours.los_strongest_share,
+       authors.los_strongest_share, 2},
   };
 }
 
 std::string samplesCsv(const TraceComparison& c) {
   std::ostringstream os;
   os << "snapshot,array,source,num_paths,within_10db,within_20db,second_rel_db,"
-        "rms_delay_spread_ns,aoa_az_spread_deg\n";
+        "rms_delay_spread_ns,aoa_az_spread_deg,has_los,los_strongest\n";
   for (std::size_t i = 0; i < c.ours_samples.size(); ++i) {
     for (int source = 0; source < 2; ++source) {
       const ChannelStatistics& s = source == 0 ? c.ours_samples[i] : c.authors_samples[i];
@@ -53,7 +56,7 @@ std::string samplesCsv(const TraceComparison& c) {
          << (source == 0 ? "ours" : "authors") << "," << s.num_paths << "," << s.within_10db << ","
          << s.within_20db << "," << fixed(s.second_rel_db, 3) << ","
          << fixed(s.rms_delay_spread_s * 1e9, 3) << "," << fixed(s.aoa_az_spread_rad * kRadToDeg, 3)
-         << "\n";
+         << "," << (s.has_los ? 1 : 0) << "," << (s.los_strongest ? 1 : 0) << "\n";
     }
   }
   return os.str();
@@ -91,6 +94,24 @@ TraceComparison compareWithAuthors(const CosimConfig& config, const TraceCompare
   }
   c.ours = medianStatistics(c.ours_samples);
   c.authors = medianStatistics(c.authors_samples);
+  for (int a = 0; a < radio::kNumEgoArrays; ++a) {
+    std::vector<ChannelStatistics> ours_a, authors_a;
+    for (std::size_t i = 0; i < c.array_index.size(); ++i) {
+      if (c.array_index[i] != a) continue;
+      ours_a.push_back(c.ours_samples[i]);
+      authors_a.push_back(c.authors_samples[i]);
+    }
+    // An array with no path in any snapshot keeps its zero medians (no LOS either).
+    auto medians = [](const std::vector<ChannelStatistics>& v) {
+      for (const ChannelStatistics& s : v)
+        if (s.num_paths > 0) return medianStatistics(v);
+      ChannelStatisticsMedians none;
+      none.second_rel_db = none.within_10db = none.within_20db = std::nan("");
+      return none;
+    };
+    c.ours_by_array[static_cast<std::size_t>(a)] = medians(ours_a);
+    c.authors_by_array[static_cast<std::size_t>(a)] = medians(authors_a);
+  }
   return c;
 }
 
@@ -99,19 +120,45 @@ std::string comparisonMarkdown(const TraceComparison& c) {
   os << "| median over array-snapshots (" << c.snapshots << " snapshots x 4 arrays, "
      << kComparedPathsPerArray << " strongest paths) | ours | authors | ours / authors |\n"
      << "| --- | --- | --- | --- |\n";
-  for (const Row& r : rows(c))
+  for (const Row& r : rows(c.ours, c.authors))
     os << "| " << r.name << " | " << fixed(r.ours, r.digits) << " | " << fixed(r.authors, r.digits)
        << " | " << fixed(r.ours / r.authors, 2) << " |\n";
+  // Per array: ours / authors side by side.
+  const radio::EgoArrayLayout layout;
+  os << "\n| per array, ours / authors (" << c.snapshots << " snapshots each)";
+  for (const radio::RoofArray& a : layout.arrays) os << " | " << a.name;
+  os << " |\n| ---";
+  for (int a = 0; a < radio::kNumEgoArrays; ++a) os << " | ---";
+  os << " |\n";
+  const std::size_t n = rows(c.ours, c.authors).size();
+  for (std::size_t i = 0; i < n; ++i) {
+    os << "| " << rows(c.ours, c.authors)[i].name;
+    for (int a = 0; a < radio::kNumEgoArrays; ++a) {
+      const Row r = rows(c.ours_by_array[static_cast<std::size_t>(a)],
+                         c.authors_by_array[static_cast<std::size_t>(a)])[i];
+      os << " | " << fixed(r.ours, r.digits) << " / " << fixed(r.authors, r.digits);
+    }
+    os << " |\n";
+  }
   return os.str();
 }
 
 std::string comparisonCsv(const TraceComparison& c) {
   std::ostringstream os;
-  os << "statistic,ours,authors,ratio,snapshots,samples_ours,samples_authors\n";
-  for (const Row& r : rows(c))
-    os << '"' << r.name << "\"," << fixed(r.ours, 4) << "," << fixed(r.authors, 4) << ","
-       << fixed(r.ours / r.authors, 4) << "," << c.snapshots << "," << c.ours.samples << ","
-       << c.authors.samples << "\n";
+  os << "statistic,ours,authors,ratio,snapshots,samples_ours,samples_authors,array\n";
+  auto group = [&](const ChannelStatisticsMedians& ours, const ChannelStatisticsMedians& authors,
+                   const std::string& array) {
+    for (const Row& r : rows(ours, authors))
+      os << '"' << r.name << "\"," << fixed(r.ours, 4) << "," << fixed(r.authors, 4) << ","
+         << fixed(r.ours / r.authors, 4) << "," << c.snapshots << "," << ours.samples << ","
+         << authors.samples << "," << array << "\n";
+  };
+  group(c.ours, c.authors, "all");
+  const radio::EgoArrayLayout layout;
+  for (int a = 0; a < radio::kNumEgoArrays; ++a)
+    group(c.ours_by_array[static_cast<std::size_t>(a)],
+          c.authors_by_array[static_cast<std::size_t>(a)],
+          layout.arrays[static_cast<std::size_t>(a)].name);
   return os.str();
 }
 

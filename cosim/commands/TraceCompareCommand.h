@@ -1,8 +1,10 @@
 #pragma once
 
+#include <array>
 #include <string>
 #include <vector>
 
+#include "channel/radio/ArrayLayout.h"
 #include "cosim/calibration/ChannelStatistics.h"
 #include "cosim/config/CosimConfig.h"
 
@@ -23,8 +25,10 @@ struct TraceCompareRequest {
 };
 
 struct TraceComparison {
-  int snapshots = 0;  ///< snapshots compared
-  ChannelStatisticsMedians ours, authors;
+  int snapshots = 0;                       ///< snapshots compared
+  ChannelStatisticsMedians ours, authors;  ///< pooled over the 4 arrays
+  /// Per array (front, back, right, left: radio::EgoArrayLayout's order).
+  std::array<ChannelStatisticsMedians, radio::kNumEgoArrays> ours_by_array, authors_by_array;
   /// Per array-snapshot, in order (snapshot, array): ours and the authors'.
   std::vector<int> snapshot_index, array_index;
   std::vector<ChannelStatistics> ours_samples, authors_samples;
@@ -33,7 +37,9 @@ struct TraceComparison {
 /// Traces and compares. Throws ConfigError (bad request) or std::runtime_error (bad files).
 TraceComparison compareWithAuthors(const CosimConfig& config, const TraceCompareRequest& request);
 
-/// The side-by-side table as markdown (and as CSV: statistic,ours,authors,ratio).
+/// The side-by-side tables as markdown, pooled and per array (and as CSV:
+/// statistic,ours,authors,ratio,snapshots,samples_ours,samples_authors,array with array "all"
+/// for the pooled rows, then front, back, right, left).
 std::string comparisonMarkdown(const TraceComparison& c);
 std::string comparisonCsv(const TraceComparison& c);
 

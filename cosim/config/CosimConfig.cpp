@@ -26,7 +26,11 @@ std::vector<std::pair<std::string, channel::MaterialId>> materialChoices() {
 
 const std::vector<std::pair<std::string, channel::ElementPattern>> kPatternChoices = {
     {"isotropic", channel::ElementPattern::kIsotropic},
-    {"3gpp38901", channel::ElementPattern::k3gpp38901}};
+    {"3gpp38901", channel::ElementPattern::k3gpp38901},
+    {"3gpp38901_on_body", channel::ElementPattern::k3gpp38901OnBody}};
+const std::vector<std::pair<std::string, radio::AcquisitionTiming>> kAcquisitionTimingChoices = {
+    {"detected", radio::AcquisitionTiming::kDetected},
+    {"true_for_evaluation", radio::AcquisitionTiming::kTrueForEvaluation}};
 /// The ego's lane exists and its body fits on it at the start (SUMO would otherwise move it,
 /// silently, to the lane's end).
 void checkEgoOnRoad(const CosimConfig& c) {
@@ -227,6 +231,8 @@ ConfigSchema makeConfigSchema(CosimConfig* c) {
               "drop paths weaker than this [dB] (-inf: keep all)",
               R{-std::numeric_limits<double>::infinity(), 0});
   s.addInt("raytrace.num_threads", &rt.num_threads, "OpenMP threads (0: default)", R{0, 256});
+  s.addBool("raytrace.ego_body", &rt.ego_body,
+            "the ego's body (ego.length_m x width_m x height_m, metal) blocks paths through it");
   s.addBool("raytrace.diffuse", &rt.diffuse,
             "diffuse scattering (effective roughness) off tiles of walls, roofs, ground, vehicles");
   s.addDouble("raytrace.tile_size_m", &rt.tile_size_m, "diffuse tile edge [m]", R{0.05, 20});
@@ -286,6 +292,19 @@ ConfigSchema makeConfigSchema(CosimConfig* c) {
   s.addDouble("radio.clock_drift_ppm", &ro.clock_drift_ppm, "clock drift bound [ppm]", R{0, 100});
   s.addDouble("radio.timing_guard_s", &ro.timing_guard_s,
               "window start before the first arrival at acquisition [s]", R{0, 1e-6});
+  s.addEnum("radio.acquisition_timing", &ro.acquisition_timing,
+            "acquisition window: detected (threshold detector on the acquisition search) or the "
+            "evaluation mode true_for_evaluation (the true first arrival)",
+            kAcquisitionTimingChoices);
+  s.addDouble("radio.acquisition_search_start_s", &ro.acquisition_search_start_s,
+              "acquisition search: lag 0 on the receiver's clock [s]", R{-1e-3, 1e-3});
+  s.addInt("radio.acquisition_search_lags", &ro.acquisition_search_lags,
+           "acquisition search: lags of T_s searched", R{1, 65536});
+  s.addDouble("radio.acquisition_false_alarm_probability", &ro.acquisition_false_alarm_probability,
+              "acquisition search: false-alarm probability per signal-free search window",
+              R{1e-12, 0.5});
+  s.addDouble("radio.acquisition_search_back_s", &ro.acquisition_search_back_s,
+              "acquisition detector: search-back window before the strongest lag [s]", R{0, 1e-6});
 
   s.addBool("tracker.enabled", &c->tracker.enabled, "run the tracker in the loop");
   s.addChoice("tracker.orientation", &c->tracker.orientation,
@@ -331,6 +350,10 @@ CosimConfig loadCosimConfig(const std::string& ini_file, const std::vector<std::
   schema.load(ini_file, overrides);
   // One carrier and one seed for the whole run.
   config.raytrace.carrier_hz = config.radio.carrier_hz;
+  // One ego body: the tracer's blocker is the car SUMO drives.
+  config.raytrace.ego_length_m = config.ego.length_m;
+  config.raytrace.ego_width_m = config.ego.width_m;
+  config.raytrace.ego_height_m = config.ego.height_m;
   config.radio.seed = streamSeed(config.run.seed, kRadioStream);
   config.odometry.seed = streamSeed(config.run.seed, kOdometryStream);
   std::string why;

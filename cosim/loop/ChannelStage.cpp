@@ -61,7 +61,8 @@ ChannelRecorder::ChannelRecorder(const std::filesystem::path& dir, const channel
   paths_.print("step,%s\n", channel::pathsCsvHeader());
   radio_.write(
       "step,array,num_paths,los,window_offset_s,first_arrival_in_window_s,paths_outside_window,"
-      "strongest_path_snr_db,strongest_path_beamformed_snr_db,measured_snr_db\n");
+      "strongest_path_snr_db,strongest_path_beamformed_snr_db,measured_snr_db,acq_search,"
+      "acq_detected,acq_timing_error_s,acq_late_lock\n");
 }
 
 void ChannelRecorder::close() {
@@ -81,9 +82,12 @@ void ChannelRecorder::write(int step, const ChannelStage& stage) {
     const radio::ArrayDiagnostics& d = stage.diagnostics().arrays[a];
     bool los = false;
     for (const channel::Path& p : stage.truePaths()[a]) los = los || p.order == 0;
-    radio_.print("%d,%d,%d,%d,%.12e,%.12e,%d,%.4f,%.4f,%.4f\n", step, a, d.num_paths, los ? 1 : 0,
-                 d.window_offset_s, d.first_arrival_in_window_s, d.paths_outside_window,
-                 d.strongest_path_snr_db, d.strongest_path_beamformed_snr_db, d.measured_snr_db);
+    radio_.print("%d,%d,%d,%d,%.12e,%.12e,%d,%.4f,%.4f,%.4f,%d,%d,%.6e,%d\n", step, a, d.num_paths,
+                 los ? 1 : 0, d.window_offset_s, d.first_arrival_in_window_s,
+                 d.paths_outside_window, d.strongest_path_snr_db,
+                 d.strongest_path_beamformed_snr_db, d.measured_snr_db,
+                 d.acquisition_searched ? 1 : 0, d.acquisition_detected ? 1 : 0,
+                 d.acquisition_timing_error_s, d.acquisition_late_lock ? 1 : 0);
   }
   paths_.flush();
   radio_.flush();

@@ -108,6 +108,24 @@ void TrackingRun::step(const channel::TrafficSnapshot& snapshot) {
   for (const radio::ArrayDiagnostics& a : channel_.diagnostics().arrays)
     best = std::max(best, a.strongest_path_snr_db);
   if (best > -1e300) best_snr_db_.push_back(best);
+  for (const radio::ArrayDiagnostics& a : channel_.diagnostics().arrays) {
+    if (!a.acquisition_searched) continue;
+    ++acq_searches_;
+    if (!a.acquisition_detected) {
+      ++acq_misses_;
+      continue;
+    }
+    acq_late_locks_ += a.acquisition_late_lock ? 1 : 0;
+    if (std::isfinite(a.acquisition_timing_error_s)) {
+      acq_timing_error_ns_.push_back(a.acquisition_timing_error_s * 1e9);
+      // Early: the window starts more than its own length before the first significant path
+      // (a false alarm on noise); the path then lies outside it.
+      acq_early_locks_ +=
+          a.acquisition_timing_error_s < -config_.radio.num_taps * config_.radio.sample_period_s
+              ? 1
+              : 0;
+    }
+  }
   ++steps_;
   record_.steps.push_back(truthStep(snapshot));
   if (!receiver_) return;
@@ -189,6 +207,27 @@ void TrackingRun::finish(nlohmann::ordered_json* summary, const std::string& end
     ch["paths_per_step_median"][kNames[a]] = tracker::percentileOfSorted(paths, 50);
   }
   ch["los_blocked_fraction"]["all_arrays"] = all_blocked / n;
+  {
+    nlohmann::ordered_json& acq = ch["acquisition"];
+    acq["timing"] = config_.radio.acquisition_timing == radio::AcquisitionTiming::kDetected
+                        ? "detected"
+                        : "true_for_evaluation";
+    acq["false_alarm_probability"] = config_.radio.acquisition_false_alarm_probability;
+    acq["searches"] = acq_searches_;
+    acq["misses"] = acq_misses_;
+    acq["late_locks"] = acq_late_locks_;
+    acq["early_locks"] = acq_early_locks_;
+    if (!acq_timing_error_ns_.empty()) {
+      std::vector<double> e = acq_timing_error_ns_, abs_e;
+      for (double v : e) abs_e.push_back(std::abs(v));
+      std::sort(e.begin(), e.end());
+      std::sort(abs_e.begin(), abs_e.end());
+      acq["timing_error_ns"]["median"] = tracker::percentileOfSorted(e, 50);
+      acq["timing_error_ns"]["abs_p95"] = tracker::percentileOfSorted(abs_e, 95);
+      acq["timing_error_ns"]["min"] = e.front();
+      acq["timing_error_ns"]["max"] = e.back();
+    }
+  }
   std::sort(best_snr_db_.begin(), best_snr_db_.end());
   if (!best_snr_db_.empty()) {
     ch["strongest_path_snr_db"]["min"] = best_snr_db_.front();

@@ -64,6 +64,9 @@ class TrackingRun {
   std::optional<OutputFile> tracking_;  ///< tracking.csv, when the tracker runs
   std::vector<ChannelStepStats> stats_;
   std::vector<double> best_snr_db_;
+  // Acquisition searches (truth side: the detector's timing against the true paths).
+  int acq_searches_ = 0, acq_misses_ = 0, acq_late_locks_ = 0, acq_early_locks_ = 0;
+  std::vector<double> acq_timing_error_ns_;
   std::vector<double> wls_error_m_, ekf_error_m_, ukf_error_m_, vpchat_error_m_, fused_error_m_;
   std::vector<double> fused_heading_error_deg_;  ///< fused estimate, deg
   std::vector<double> vochat_error_deg_;

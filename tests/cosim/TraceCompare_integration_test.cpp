@@ -45,7 +45,7 @@ TEST_F(TraceCompare, WritesTheTablesAndTheAuthorsColumnIsTheExportsStatistics) {
   // Snapshots 0, 30, ..., 180 of 190: 7 x 4 array-snapshots, each ours and theirs.
   EXPECT_EQ(lines(slurp(out / "samples.csv")).size(), 1u + 7 * 4 * 2);
   const std::vector<std::string> csv = lines(slurp(out / "comparison.csv"));
-  ASSERT_EQ(csv.size(), 6u);
+  ASSERT_EQ(csv.size(), 1u + 7 * 5);  // 7 statistics pooled, then per array
   EXPECT_NE(slurp(out / "comparison.md").find("7 snapshots x 4 arrays"), std::string::npos);
   EXPECT_TRUE(std::filesystem::exists(out / "config.ini"));
 

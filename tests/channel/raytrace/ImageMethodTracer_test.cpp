@@ -353,6 +353,73 @@ TEST(ImageMethodTracer, PathFromBehindIsWeakerByTheFrontBackRatio) {
   EXPECT_NEAR(10 * std::log10(std::norm(out[0][0].gain)), back_db, 1e-9);
 }
 
+// Elements on the body: the LOS and ground bounce from behind an array are gone (front, at
+// 174 deg; left, at 96 deg), those in front are the free element's (back at 6 deg, right at 84).
+TEST(ImageMethodTracer, OnBodyElementsReceiveNothingFromBehind) {
+  ImageMethodTracerOptions o = isotropic(1);  // LOS and the ground bounce
+  o.ego_pattern = ElementPattern::k3gpp38901OnBody;
+  ImageMethodTracer on_body(Scene(), bsAt({0, -1, 1.6}), pointLayout(1.6), o);
+  o.ego_pattern = ElementPattern::k3gpp38901;
+  ImageMethodTracer free(Scene(), bsAt({0, -1, 1.6}), pointLayout(1.6), o);
+  PathSet a, b;
+  on_body.paths(egoAt(10, 0), &a);
+  free.paths(egoAt(10, 0), &b);
+  EXPECT_TRUE(a[0].empty()) << "front array: both paths arrive from behind";
+  EXPECT_TRUE(a[3].empty()) << "left array: both paths arrive from behind";
+  EXPECT_EQ(b[0].size(), 2u);
+  EXPECT_EQ(b[3].size(), 2u);
+  for (std::size_t array : {1u, 2u}) {
+    ASSERT_EQ(a[array].size(), 2u) << array;
+    for (std::size_t i = 0; i < 2; ++i) EXPECT_EQ(a[array][i].gain, b[array][i].gain);
+  }
+}
+
+// The ego's body (5 x 2 x 1.6 m, the arrays on its outline at 1.6 m): a BS to the right below
+// the roof puts the left array's LOS through the body (blocked); a BS above the roof plane
+// leaves it (the ray rises over the roof). The right array, facing the BS, keeps its LOS in
+// both; the body has no faces of its own (no new reflections).
+TEST(ImageMethodTracer, EgoBodyBlocksRaysThroughItself) {
+  ImageMethodTracerOptions o = isotropic(0);
+  radio::EgoArrayLayout layout;  // front (2.5, 0), back (-2.5, 0), right (0, -1), left (0, 1)
+  for (double bs_z : {1.0, 5.0}) {
+    o.ego_body = false;
+    ImageMethodTracer without(Scene(), bsAt({0, -20, bs_z}), layout, o);
+    o.ego_body = true;
+    ImageMethodTracer with(Scene(), bsAt({0, -20, bs_z}), layout, o);
+    PathSet a, b;
+    without.paths(egoAt(0, 0), &a);
+    with.paths(egoAt(0, 0), &b);
+    ASSERT_EQ(a[3].size(), 1u);
+    EXPECT_EQ(b[3].size(), bs_z < 1.6 ? 0u : 1u) << "left array, BS at z = " << bs_z;
+    ASSERT_EQ(b[2].size(), 1u);
+    EXPECT_EQ(b[2][0].gain, a[2][0].gain);
+    // Front and back arrays (on the body's ends) see the BS at 97 deg, across the body's end:
+    // through it when the BS is below the roof, over it when above.
+    EXPECT_EQ(b[0].size(), bs_z < 1.6 ? 0u : 1u);
+    EXPECT_EQ(b[1].size(), bs_z < 1.6 ? 0u : 1u);
+  }
+  // The ground bounce to the left array reflects at y = -20 + 21 * 5 / 6.6 = -4.09 m (BS at
+  // 5 m); its second leg rises to the array and is at 1.6 * 3.09 / 5.09 = 0.97 m where it
+  // meets the body's right side (y = -1): through the body, blocked.
+  o = isotropic(1);
+  o.ego_body = true;
+  ImageMethodTracer with(Scene(), bsAt({0, -20, 5.0}), layout, o);
+  PathSet b;
+  with.paths(egoAt(0, 0), &b);
+  EXPECT_TRUE(findOrder(b[3], 0));
+  EXPECT_FALSE(findOrder(b[3], 1)) << "the ground bounce reaches the left array through the body";
+  EXPECT_TRUE(findOrder(b[2], 1)) << "the right array's ground bounce is clear of the body";
+  // An array inside the body is refused, naming the array.
+  o.ego_length_m = 6.0;
+  o.ego_height_m = 2.0;
+  try {
+    ImageMethodTracer bad(Scene(), bsAt({0, -20, 5.0}), layout, o);
+    ADD_FAILURE() << "an array inside the body was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("'front'"), std::string::npos) << e.what();
+  }
+}
+
 TEST(ImageMethodTracer, BsPatternUsesItsBoresight) {
   ImageMethodTracerOptions o = isotropic(0);
   o.bs_pattern = ElementPattern::k3gpp38901;

@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include "channel/radio/Constants.h"
 #include "channel/raytrace/SceneLoader.h"
 
 namespace canyon::channel {
@@ -104,6 +105,44 @@ TEST(Scene, VehicleBoxFacesAndBlockage) {
   EXPECT_EQ(static_cast<int>(scene.faces().size()), scene.numStaticFaces());
   EXPECT_FALSE(
       scene.segmentBlocked(Eigen::Vector3d(20, -10, 1.5), Eigen::Vector3d(20, 9, 1.5), -1, -1));
+}
+
+// The ego's body: a 5 x 2 x 1.6 m box at the origin heading +y, as a blocker only. Analytic
+// cases: a ray through the roof box is blocked, one above the roof plane is not; setVehicles
+// removes the body again; it adds no reflecting face.
+TEST(Scene, EgoBodyBlocksThroughTheBoxOnly) {
+  Scene scene;
+  VehicleBox body;
+  body.center_world_m = Eigen::Vector2d(0.0, 0.0);
+  body.heading_rad = kPi / 2.0;  // length along y: the box is x in [-1, 1], y in [-2.5, 2.5]
+  body.length_m = 5.0;
+  body.width_m = 2.0;
+  body.height_m = 1.6;
+  scene.setVehicles({});
+  const std::size_t faces = scene.faces().size();
+  scene.addEgoBody(body);
+  EXPECT_TRUE(scene.hasEgoBody());
+  EXPECT_EQ(scene.faces().size(), faces);  // no reflectors
+  // Across the car at 1.5 m, under the roof: blocked (by the vehicles' blockers too).
+  const Eigen::Vector3d left(-5.0, 0.0, 1.5), right(5.0, 0.0, 1.5);
+  EXPECT_TRUE(scene.segmentBlocked(left, right, -1, -1));
+  EXPECT_TRUE(scene.segmentBlockedByVehicles(left, right, -1, -1));
+  // From the left array (x = -1 on the body's left side, at the roof's height 1.6 m) to a BS to
+  // the right at 5 m: rises from 1.6 m, so it never enters the box.
+  const Eigen::Vector3d array(-1.0, 0.0, 1.6), bs(20.0, 0.0, 5.0);
+  EXPECT_FALSE(scene.segmentBlocked(array, bs, -1, -1));
+  // The same array to a BS at 1.0 m on the right: the ray descends through the body.
+  EXPECT_TRUE(scene.segmentBlocked(array, Eigen::Vector3d(20.0, 0.0, 1.0), -1, -1));
+  // A ray above the roof plane (z = 1.7 m everywhere) crosses the footprint unblocked.
+  EXPECT_FALSE(
+      scene.segmentBlocked(Eigen::Vector3d(-5, 0, 1.7), Eigen::Vector3d(5, 0, 1.7), -1, -1));
+  // Leaving the right side outward at the array's height: not blocked.
+  EXPECT_FALSE(
+      scene.segmentBlocked(Eigen::Vector3d(1.0, 0.0, 1.6), Eigen::Vector3d(9, -3, 0.5), -1, -1));
+  // The next step's setVehicles removes the body.
+  scene.setVehicles({});
+  EXPECT_FALSE(scene.hasEgoBody());
+  EXPECT_FALSE(scene.segmentBlocked(left, right, -1, -1));
 }
 
 TEST(Scene, CheckFootprint) {

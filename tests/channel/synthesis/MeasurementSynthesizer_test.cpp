@@ -227,9 +227,11 @@ TEST(MeasurementSynthesizerTest, ReproducibleAndIndependentOfThreads) {
   EXPECT_NE(other_seed.arrays[0].y_whitened, parallel.arrays[0].y_whitened);
 }
 
-TEST(MeasurementSynthesizerTest, AcquisitionPutsTheFirstArrivalAfterTheGuard) {
+// The evaluation mode: the window a guard before the true first arrival.
+TEST(MeasurementSynthesizerTest, TrueForEvaluationAcquisitionPutsTheFirstArrivalAfterTheGuard) {
   RadioOptions options;
   options.add_noise = false;
+  options.acquisition_timing = AcquisitionTiming::kTrueForEvaluation;
   MeasurementSynthesizer synth(options);
   synth.setClock(ClockOffset(12.34e-9, 0.05));
   std::mt19937_64 rng(11);
@@ -256,6 +258,67 @@ TEST(MeasurementSynthesizerTest, AcquisitionPutsTheFirstArrivalAfterTheGuard) {
   const ReceiveWindow next = ReceiveWindow::following(out.window_start_rx_s, 10.6e-9, 2e-9, 1e-9);
   EXPECT_FALSE(next.acquire);
   EXPECT_NEAR(next.start_rx_s, out.window_start_rx_s + 8e-9, 1e-18);
+}
+
+// Acquisition from the signal, noise-free: one path at a known delay; the search's energy is the
+// beamformed path energy times the pulse squared, so the detector fires on the pulse's leading
+// edge at most a few samples before the path (never after it: the peak is far above the
+// threshold), and the window starts the guard before the detected lag.
+TEST(MeasurementSynthesizerTest, DetectedAcquisitionPlacesTheWindowFromTheSearch) {
+  RadioOptions options;
+  options.add_noise = false;
+  MeasurementSynthesizer synth(options);
+  synth.setClock(ClockOffset(3.3e-9, 0.0));
+  std::mt19937_64 rng(5);
+  std::vector<Path> paths = randomPaths(1, 150e-9, &rng);
+  paths[0].delay_s = 150.4e-9;
+  const BeamPlan plan = BeamPlan::initialAccess(160, 4, BsArray{}.shape, EgoArrayLayout{}.shape);
+  const SynthesisStep step{7, 0.0, 0.0};
+  ArrayMeasurements out;
+  ArrayDiagnostics diag;
+  ASSERT_TRUE(
+      synth.synthesizeArray(1, paths, plan, ReceiveWindow::acquisition(), step, &out, &diag));
+  ASSERT_FALSE(out.acquisition_missed);
+  EXPECT_EQ(out.num_measurements, 160);
+  EXPECT_TRUE(diag.acquisition_searched);
+  EXPECT_TRUE(diag.acquisition_detected);
+  const double arrival_rx_s = 150.4e-9 + 3.3e-9;              // on the receiver's clock
+  const double detected_rx_s = out.window_start_rx_s + 2e-9;  // start = floor(lag - guard)
+  EXPECT_NEAR(std::remainder(out.window_start_rx_s, 1e-9), 0.0, 1e-15);
+  EXPECT_LE(detected_rx_s, arrival_rx_s + 1e-9);
+  EXPECT_GE(detected_rx_s, arrival_rx_s - 6e-9);
+  EXPECT_NEAR(diag.acquisition_timing_error_s, detected_rx_s - arrival_rx_s, 1e-15);
+  EXPECT_FALSE(diag.acquisition_late_lock);
+  // A path too weak for the threshold is a miss: nothing measured, the search's start kept.
+  paths[0].gain *= 1e-8;
+  ASSERT_TRUE(
+      synth.synthesizeArray(1, paths, plan, ReceiveWindow::acquisition(), step, &out, &diag));
+  EXPECT_TRUE(out.acquisition_missed);
+  EXPECT_EQ(out.num_measurements, 0);
+  EXPECT_TRUE(diag.acquisition_searched);
+  EXPECT_FALSE(diag.acquisition_detected);
+  // Late lock: the weakest detectable amplitude of one path (bisection, noise-free so exact to
+  // the bisection), then a path 3x (9.5 dB) above it at 170 ns behind a first path 12 dB below
+  // that (2.5 dB under the detectable level, within 20 dB of the strongest: significant).
+  Path one = paths[0];
+  one.delay_s = 170.0e-9;
+  const std::complex<double> unit = one.gain / std::abs(one.gain);
+  double lo = 1e-12, hi = 1e-4;  // amplitudes: missed, detected
+  for (int i = 0; i < 60; ++i) {
+    const double mid = std::sqrt(lo * hi);
+    one.gain = mid * unit;
+    ASSERT_TRUE(
+        synth.synthesizeArray(1, {one}, plan, ReceiveWindow::acquisition(), step, &out, &diag));
+    (diag.acquisition_detected ? hi : lo) = mid;
+  }
+  std::vector<Path> two = {paths[0], one};
+  two[1].gain = 3.0 * hi * unit;
+  two[0].gain = two[1].gain * std::pow(10.0, -12.0 / 20.0);
+  ASSERT_TRUE(synth.synthesizeArray(1, two, plan, ReceiveWindow::acquisition(), step, &out, &diag));
+  ASSERT_TRUE(diag.acquisition_detected);
+  EXPECT_TRUE(diag.acquisition_late_lock);
+  EXPECT_GT(out.window_start_rx_s, 150.4e-9 + 3.3e-9);  // the first path lies before the window
+  EXPECT_NEAR(diag.acquisition_timing_error_s, 170e-9 - 150.4e-9, 4e-9);
 }
 
 TEST(MeasurementSynthesizerTest, ClockOffsetIsSeededAndSlow) {
