@@ -25,7 +25,7 @@ double acquisitionThreshold(int entries_per_lag, double noise_variance, int num_
 }
 
 int detectFirstArrival(const AcquisitionSearch& search, double false_alarm_probability,
-                       int search_back_lags) {
+                       int search_back_lags, double peak_relative_db) {
   const int lags = static_cast<int>(search.energy.size());
   if (lags == 0) return -1;
   const double gamma = acquisitionThreshold(search.entries_per_lag, search.noise_variance, lags,
@@ -33,8 +33,9 @@ int detectFirstArrival(const AcquisitionSearch& search, double false_alarm_proba
   const auto peak = std::max_element(search.energy.begin(), search.energy.end());
   if (!(*peak > gamma)) return -1;
   const int d_max = static_cast<int>(peak - search.energy.begin());
+  const double level = std::max(gamma, *peak * std::pow(10.0, -0.1 * peak_relative_db));
   for (int d = std::max(0, d_max - std::max(0, search_back_lags)); d < d_max; ++d)
-    if (search.energy[static_cast<std::size_t>(d)] > gamma) return d;
+    if (search.energy[static_cast<std::size_t>(d)] > level) return d;
   return d_max;
 }
 

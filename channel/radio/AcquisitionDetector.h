@@ -16,9 +16,11 @@
 //   gamma = sigma_z^2 Q^-1(K, p),  p = 1 - (1 - P_FA)^(1 / D),
 // (Q^-1 the inverse of the regularised upper incomplete gamma function) makes a false alarm
 // somewhere in a signal-free search window as likely as P_FA. The detector takes the strongest
-// lag d_max; below gamma it is a miss. Otherwise the first arrival is the earliest lag above gamma
-// at most B lags before d_max (a search-back window, so that the strongest path stays inside the
-// N_d-tap window placed on it; an earlier path beyond it is a late lock).
+// lag d_max; below gamma it is a miss. Otherwise the first arrival is the earliest lag above
+// max(gamma, E[d_max] / 10^(R / 10)) at most B lags before d_max: a search-back window, so that
+// the strongest path stays inside the N_d-tap window placed on it (an earlier path beyond it is a
+// late lock), and a floor R dB below the peak, so that the raised-cosine pulse's own tails (-27 dB
+// at 2.5 T_s, -74 dB at 12 T_s) do not trigger it many samples early when the SNR is high.
 namespace canyon::radio {
 
 /// One acquisition search of one array: what the receiver measured.
@@ -36,10 +38,15 @@ struct AcquisitionSearch {
 double acquisitionThreshold(int entries_per_lag, double noise_variance, int num_lags,
                             double false_alarm_probability);
 
-/// The detected first arrival's lag: the earliest lag above the threshold within
-/// `search_back_lags` (>= 0) before the strongest lag; -1 when no lag exceeds it (a miss).
+/// The detector's floor below the strongest lag, R dB (above: 25 dB keeps the pulse's tails
+/// beyond 2 samples out and paths within the tracker's 20 dB in).
+inline constexpr double kAcquisitionPeakRelativeDb = 25.0;
+
+/// The detected first arrival's lag: the earliest lag above max(threshold, peak /
+/// 10^(peak_relative_db / 10)) within `search_back_lags` (>= 0) before the strongest lag; -1
+/// when no lag exceeds the threshold (a miss).
 int detectFirstArrival(const AcquisitionSearch& search, double false_alarm_probability,
-                       int search_back_lags);
+                       int search_back_lags, double peak_relative_db = kAcquisitionPeakRelativeDb);
 
 /// The window start for a first arrival detected at `lag`: `guard_s` before it, rounded down to
 /// a sample of the receiver's clock (as ReceiveWindow::following).

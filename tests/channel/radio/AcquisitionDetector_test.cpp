@@ -54,6 +54,12 @@ TEST(AcquisitionDetector, FirstCrossingMissAndWindowStart) {
   EXPECT_EQ(detectFirstArrival(search, 1e-3, 5), 30);   // lag 20 is beyond the search-back
   search.energy[1] = 1.5 * gamma;                       // 29 lags before the peak: beyond 28
   EXPECT_EQ(detectFirstArrival(search, 1e-3, 28), 20);
+  // A peak 1000 x the threshold: lag 20 (30 dB below it) is under the 25 dB floor; lag 25,
+  // 20 dB below, is the first arrival.
+  search.energy[30] = 1000 * gamma;
+  search.energy[25] = 10 * gamma;
+  EXPECT_EQ(detectFirstArrival(search, 1e-3, 28), 25);
+  EXPECT_EQ(detectFirstArrival(search, 1e-3, 28, 40.0), 20);
   // Lag 20 is at 30 ns on the receiver's clock; 2.5 ns before it, rounded down: 27 ns.
   EXPECT_NEAR(windowStartFromDetection(search, 20, 2.5e-9), 27e-9, 1e-18);
   EXPECT_NEAR(windowStartFromDetection(search, 20, 2e-9), 28e-9, 1e-18);
