@@ -98,10 +98,9 @@ bool RadioOptions::IsValid(std::string* why) const {
   if (!(acquisition_false_alarm_probability > 0.0 && acquisition_false_alarm_probability < 1.0))
     return fail(why, describe("acquisition_false_alarm_probability",
                               acquisition_false_alarm_probability, "in (0, 1)"));
-  if (!(acquisition_search_back_s >= 0.0 &&
-        acquisition_search_back_s <= max_guard_s - timing_guard_s + 1e-15))
+  if (!(std::isfinite(acquisition_search_back_s) && acquisition_search_back_s >= 0.0))
     return fail(why, describe("acquisition_search_back_s", acquisition_search_back_s,
-                              "in [0, (num_taps - 1) * sample_period_s - timing_guard_s] (s)"));
+                              "finite and >= 0 (s)"));
   return true;
 }
 

@@ -57,8 +57,8 @@ struct RadioOptions {
   /// detector's threshold from the noise statistics (AcquisitionDetector.h).
   double acquisition_false_alarm_probability = 1e-3;
   /// The detector's search-back window: the first arrival is the earliest lag above the
-  /// threshold at most this long before the strongest lag; s, in [0, (N_d - 1) T_s -
-  /// timing_guard_s], so that the strongest path stays inside the window (28 ns + 2 ns guard in
+  /// threshold at most this long before the strongest lag; s, >= 0, used up to (N_d - 1) T_s -
+  /// timing_guard_s so that the strongest path stays inside the window (28 ns + 2 ns guard in
   /// 32 taps of 1 ns).
   double acquisition_search_back_s = 28e-9;
   /// Seed of the radio's random streams (noise per step and array, clock offset); cosim

@@ -300,10 +300,13 @@ bool MeasurementSynthesizer::synthesizeArray(int array, const std::vector<channe
     AcquisitionSearch& acq = ws.search;
     searchEnergy(paths, num_pairs, ns, clock_error_s, step, array, &ws, &acq);
     found = &acq;
+    // The search-back, at most what keeps the strongest path inside the window.
+    const double back_s =
+        std::min(options_.acquisition_search_back_s,
+                 (options_.num_taps - 1) * acq.sample_period_s - options_.timing_guard_s);
     detected_lag = detectFirstArrival(
         acq, options_.acquisition_false_alarm_probability,
-        static_cast<int>(
-            std::floor(options_.acquisition_search_back_s / acq.sample_period_s + 1e-9)));
+        static_cast<int>(std::floor(std::max(0.0, back_s) / acq.sample_period_s + 1e-9)));
     if (detected_lag < 0) {  // a miss: no timing, nothing measured this step
       out->window_start_rx_s = acq.start_rx_s;
       out->acquisition_missed = true;
