@@ -36,7 +36,10 @@ Path localPath(const radio::BsArray& bs, const radio::EgoArrayLayout& layout, do
 }
 
 TEST(ArrayTrackerTest, FailedAcquisitionsBackOffWithEmptyPlans) {
-  const radio::RadioOptions radio;
+  // The evaluation-mode window: the subject is the tracker's back-off when F-MOMP finds nothing
+  // (with the detector an array without signal is a miss, M = 0, and never reaches F-MOMP).
+  radio::RadioOptions radio;
+  radio.acquisition_timing = radio::AcquisitionTiming::kTrueForEvaluation;
   const radio::BsArray bs;
   const radio::EgoArrayLayout layout;
   radio::MeasurementSynthesizer synth(radio, bs, layout);
@@ -59,7 +62,11 @@ TEST(ArrayTrackerTest, FailedAcquisitionsBackOffWithEmptyPlans) {
 }
 
 TEST(ArrayTrackerTest, WindowFollowsThePathsAndSupportsFollowTheWindow) {
-  const radio::RadioOptions radio;
+  // The evaluation-mode window at acquisition (the guard before the true first arrival), which
+  // this test's expectations start from; the detector's own placement is tested in
+  // MeasurementSynthesizer_test.
+  radio::RadioOptions radio;
+  radio.acquisition_timing = radio::AcquisitionTiming::kTrueForEvaluation;
   const radio::BsArray bs;
   const radio::EgoArrayLayout layout;
   radio::MeasurementSynthesizer synth(radio, bs, layout);
