@@ -105,6 +105,9 @@ class TrackingRun {
   std::optional<OutputFile> tracking_;       ///< tracking.csv, when the tracker runs
   std::vector<ChannelStepStats> stats_;
   std::vector<double> best_snr_db_;
+  // Acquisition searches (truth side: the detector's timing against the true paths).
+  int acq_searches_ = 0, acq_misses_ = 0, acq_late_locks_ = 0, acq_early_locks_ = 0;
+  std::vector<double> acq_timing_error_ns_;
   int steps_ = 0;
   double raytrace_ms_ = 0, radio_ms_ = 0;
 };
