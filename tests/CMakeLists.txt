@@ -42,6 +42,11 @@ canyon_module_tests(tracker/fmomp canyon_fmomp canyon_channel)
 canyon_module_tests(tracker/localization canyon_localization canyon_channel)
 canyon_module_tests(tracker/filters canyon_filters canyon_channel)
 canyon_module_tests(tracker/nets canyon_nets ${TORCH_LIBRARIES})
+# With AVX (CANYON_ISA x86-64-v3) GCC 12 reports -Warray-bounds on Eigen's packet loads from a
+# fixed-size 2-vector assigned to a dynamic one in these tests; a false positive, kept a warning.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  target_compile_options(test_tracker_nets_unit PRIVATE -Wno-error=array-bounds)
+endif()
 canyon_module_tests(tracker/pipeline canyon_pipeline)
 canyon_module_tests(cosim canyon_cosim)
 if(TARGET canyon_ns3)  # the ns-3 adapter, when ns-3 is found (CANYON_NS3)
