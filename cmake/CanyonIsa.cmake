@@ -12,7 +12,7 @@
 # becomes one fused instruction wherever it appears: x86-64-v3 results differ from x86-64 ones in
 # the last bits (and so, through the closed loop, the records); two machines that run the same
 # build take the same code path and write the same records.
-set(CANYON_ISA "x86-64-v3" CACHE STRING
+set(CANYON_ISA "x86-64" CACHE STRING
     "Instruction set of the binaries (-march=): x86-64-v3 (AVX2 + FMA, default), x86-64 (SSE2, portable), native, none")
 set_property(CACHE CANYON_ISA PROPERTY STRINGS x86-64-v3 x86-64 native none)
 option(CANYON_ISA_CHECK_HOST
