@@ -8,11 +8,14 @@
 # Older CPUs use the `portable` preset (CANYON_ISA=x86-64: SSE2). `native` (-march=native) adds
 # what this CPU has beyond v3 (AVX-512 here) and runs on this CPU only. `none` adds no -march.
 #
-# GCC compiles C++ with -ffp-contract=fast by default (also with -std=c++20), so with FMA a*b+c
-# becomes one fused instruction wherever it appears: x86-64-v3 results differ from x86-64 ones in
-# the last bits (and so, through the closed loop, the records); two machines that run the same
-# build take the same code path and write the same records.
-set(CANYON_ISA "x86-64" CACHE STRING
+# Floating-point contraction is off (-ffp-contract=off; GCC's default is fast). With FMA, GCC
+# fuses a*b+c wherever it sees it, and what it sees depends on inlining: a template of Eigen's
+# inlined in one translation unit and called out of line in another rounds differently, and with
+# shared libraries the dynamic linker picks which copy runs, per executable. The same records
+# then differed in the last bits between `cosim run`, the Python module and the replay. Without
+# contraction every build of the same source rounds the same way; Eigen's packet kernels keep
+# their explicit FMA instructions (pmadd), so the vectorised hot loops keep their speed.
+set(CANYON_ISA "x86-64-v3" CACHE STRING
     "Instruction set of the binaries (-march=): x86-64-v3 (AVX2 + FMA, default), x86-64 (SSE2, portable), native, none")
 set_property(CACHE CANYON_ISA PROPERTY STRINGS x86-64-v3 x86-64 native none)
 option(CANYON_ISA_CHECK_HOST
@@ -57,5 +60,9 @@ if(NOT CANYON_ISA STREQUAL "none")
   endif()
   add_compile_options(-march=${CANYON_ISA})
   set(CANYON_ISA_FLAG -march=${CANYON_ISA})
+endif()
+if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  add_compile_options(-ffp-contract=off)
+  list(APPEND CANYON_ISA_FLAG -ffp-contract=off)
 endif()
 message(STATUS "instruction set: CANYON_ISA=${CANYON_ISA}")

@@ -11,6 +11,7 @@
 
 // A validator for the subset of JSON Schema (draft-07) that docs/summary.schema.json uses:
 // type (a name or a list; "integer" = a whole number), enum (of strings), minimum, maximum,
+// exclusiveMinimum, exclusiveMaximum (numbers, as in draft-06 and later),
 // required, properties, additionalProperties (true/false or a schema), $ref to
 // "#/definitions/NAME". Any other keyword is reported, so the schema cannot silently rely on what
 // is not checked.
@@ -44,9 +45,16 @@ inline void checkSchema(const ordered_json& schema, const ordered_json& value,
                         std::vector<std::string>* errors) {
   static const std::set<std::string> kIgnored = {"$schema",     "$id",         "title",
                                                  "description", "definitions", "$comment"};
-  static const std::set<std::string> kKnown = {
-      "type", "enum", "minimum", "maximum", "required", "properties", "additionalProperties",
-      "$ref"};
+  static const std::set<std::string> kKnown = {"type",
+                                               "enum",
+                                               "minimum",
+                                               "maximum",
+                                               "exclusiveMinimum",
+                                               "exclusiveMaximum",
+                                               "required",
+                                               "properties",
+                                               "additionalProperties",
+                                               "$ref"};
   if (!schema.is_object()) {
     errors->push_back(path + ": the schema is not an object");
     return;
@@ -87,6 +95,12 @@ inline void checkSchema(const ordered_json& schema, const ordered_json& value,
       if (value.get<double>() < m->get<double>()) errors->push_back(path + ": below the minimum");
     if (const ordered_json* m = member(schema, "maximum"))
       if (value.get<double>() > m->get<double>()) errors->push_back(path + ": above the maximum");
+    if (const ordered_json* m = member(schema, "exclusiveMinimum"))
+      if (value.get<double>() <= m->get<double>())
+        errors->push_back(path + ": not above the exclusive minimum");
+    if (const ordered_json* m = member(schema, "exclusiveMaximum"))
+      if (value.get<double>() >= m->get<double>())
+        errors->push_back(path + ": not below the exclusive maximum");
   }
   if (!value.is_object()) return;
   if (const ordered_json* req = member(schema, "required"))

@@ -39,7 +39,10 @@ const char* kFull = R"({
   "channel": {
     "los_blocked_fraction": {"front": 0, "back": 0.1, "right": 0, "left": 0, "all_arrays": 0},
     "paths_per_step_median": {"front": 8, "back": 7, "right": 7.5, "left": 7},
-    "strongest_path_snr_db": {"min": 31.9, "median": 42.8, "max": 49.2}},
+    "strongest_path_snr_db": {"min": 31.9, "median": 42.8, "max": 49.2},
+    "acquisition": {"timing": "detected", "false_alarm_probability": 1e-3, "searches": 12,
+                    "misses": 1, "late_locks": 0, "early_locks": 0,
+                    "timing_error_ns": {"median": 0.4, "abs_p95": 1.1, "min": -0.2, "max": 1.3}}},
   "orientation_mode": "true_for_evaluation",
   "position_error_m": {
     "wls": {"p50": 0.1, "p80": 0.2, "p95": 0.4, "mean": 0.15},
@@ -70,7 +73,8 @@ const char* kFull = R"({
                  "ekf": {"position": 3e4, "heading": 4e4}, "vochat": {"heading": 5e3},
                  "fused": {"position": 1e3}},
   "timing_ms_per_step": {"raytrace": 0.3, "radio": 1.7, "fmomp": 21.9, "localization": 0.04,
-                         "nets": 1.2, "crlb": 2.5, "sumo": 0.47, "driver": 0.004, "total": 26.5}
+                         "nets": 1.2, "crlb": 2.5, "sumo": 0.47, "driver": 0.004, "total": 26.5,
+                         "over_budget_fraction": 0.25}
 })";
 
 class SummarySchema : public ::testing::Test {
@@ -129,6 +133,12 @@ TEST_F(SummarySchema, RejectsUnknownKeysWrongTypesAndMissingKeys) {
        ""},
       {"unknown dirty state", R"("source_dirty": "yes")", R"("source_dirty": "maybe")"},
       {"unknown provenance key", R"("version": "0.1.0",)", R"("version": "0.1.0", "host": "x",)"},
+      {"false alarm probability 0", R"("false_alarm_probability": 1e-3)",
+       R"("false_alarm_probability": 0)"},
+      {"false alarm probability 1", R"("false_alarm_probability": 1e-3)",
+       R"("false_alarm_probability": 1)"},
+      {"over-budget share above 1", R"("over_budget_fraction": 0.25)",
+       R"("over_budget_fraction": 1.25)"},
       {"missing crlb position",
        R"("position_m": {"p50": 2e-5, "p80": 6e-5, "p95": 1e-4, "mean": 4e-5},)", ""},
   };
