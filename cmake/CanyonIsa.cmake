@@ -8,13 +8,13 @@
 # Older CPUs use the `portable` preset (CANYON_ISA=x86-64: SSE2). `native` (-march=native) adds
 # what this CPU has beyond v3 (AVX-512 here) and runs on this CPU only. `none` adds no -march.
 #
-# Floating-point contraction is off (-ffp-contract=off; GCC's default is fast). With FMA, GCC
-# fuses a*b+c wherever it sees it, and what it sees depends on inlining: a template of Eigen's
-# inlined in one translation unit and called out of line in another rounds differently, and with
-# shared libraries the dynamic linker picks which copy runs, per executable. The same records
-# then differed in the last bits between `cosim run`, the Python module and the replay. Without
-# contraction every build of the same source rounds the same way; Eigen's packet kernels keep
-# their explicit FMA instructions (pmadd), so the vectorised hot loops keep their speed.
+# Floating-point contraction is off (-ffp-contract=off; GCC's default is fast): with FMA, GCC
+# fuses a*b+c wherever it sees it, and what it sees depends on inlining, so the same source
+# would round differently when inlined elsewhere (another library, a consumer of the installed
+# headers, LTO). Eigen's packet kernels keep their explicit FMA instructions (pmadd): the ds1
+# import costs the same CPU with and without it (farm-bench A/B, 1.01, within the noise).
+# Shared libraries also bind their own copies of header templates (CanyonModule.cmake,
+# -Bsymbolic-functions), so `cosim`, the Python module and the tests compute alike.
 set(CANYON_ISA "x86-64-v3" CACHE STRING
     "Instruction set of the binaries (-march=): x86-64-v3 (AVX2 + FMA, default), x86-64 (SSE2, portable), native, none")
 set_property(CACHE CANYON_ISA PROPERTY STRINGS x86-64-v3 x86-64 native none)

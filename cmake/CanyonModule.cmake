@@ -55,6 +55,12 @@ function(canyon_module_library target)
       # interposes these libraries, so keep the static build's code generation.
       target_compile_options(${target} PRIVATE
                              $<$<CXX_COMPILER_ID:GNU>:-fno-semantic-interposition>)
+      # Each library calls its own copies of the header templates (Eigen's kernels among them):
+      # without this the dynamic linker binds every weak template symbol to the first copy in
+      # the process's lookup order, which differs between `cosim`, the Python module and the
+      # test binaries. The copies differ in code (OpenMP on or off changes Eigen's product
+      # blocking), so the same inputs rounded differently per executable.
+      target_link_options(${target} PRIVATE LINKER:-Bsymbolic-functions)
       # Every symbol resolves in the declared dependencies: a library that uses what it does
       # not link (the tracker calling the truth side) fails to link.
       if(NOT CANYON_SANITIZE)
