@@ -1,9 +1,12 @@
 #include "channel/raytrace/SceneLoader.h"
 
+#include "channel/raytrace/BuildingTags.h"
+
 #include <cctype>
 #include <charconv>
 #include <cmath>
 #include <fstream>
+#include <optional>
 #include <set>
 #include <sstream>
 #include <stdexcept>
@@ -62,10 +65,41 @@ bool parseShape(std::string_view shape, std::vector<Eigen::Vector2d>* out, std::
   return true;
 }
 
+// Even-odd test of a point strictly inside a simple polygon (on the boundary counts as outside).
+bool insidePolygon(const Eigen::Vector2d& p, const std::vector<Eigen::Vector2d>& ring) {
+  bool inside = false;
+  for (std::size_t i = 0, j = ring.size() - 1; i < ring.size(); j = i++) {
+    const Eigen::Vector2d& a = ring[i];
+    const Eigen::Vector2d& b = ring[j];
+    if ((a.y() > p.y()) != (b.y() > p.y()) &&
+        p.x() < (b.x() - a.x()) * (p.y() - a.y()) / (b.y() - a.y()) + a.x())
+      inside = !inside;
+  }
+  return inside;
+}
+
+// polyconvert writes an OSM multipolygon's inner ring (a courtyard) as a polygon of its own
+// with the relation's tags: one that lies inside another footprint is such a hole.
+bool isCourtyardOf(const Building& inner, const Building& outer) {
+  if (&inner == &outer) return false;
+  for (const Eigen::Vector2d& v : inner.footprint_world_m)
+    if (!insidePolygon(v, outer.footprint_world_m)) return false;
+  return true;
+}
+
 }  // namespace
 
-std::vector<Building> parseBuildingsXml(const std::string& xml_text,
-                                        const std::string& source_name) {
+std::vector<Building> parseBuildingsXml(const std::string& xml_text, const std::string& source_name,
+                                        const BuildingTagOptions& tag_options,
+                                        BuildingsReport* report) {
+  {
+    std::string why;
+    if (!tag_options.IsValid(&why)) throw std::invalid_argument(why);
+  }
+  BuildingsReport local_report;
+  if (report == nullptr) report = &local_report;
+  *report = BuildingsReport{};
+  std::vector<bool> from_multipolygon;
   tinyxml2::XMLDocument doc;
   if (doc.Parse(xml_text.c_str(), xml_text.size()) != tinyxml2::XML_SUCCESS) {
     std::ostringstream msg;
@@ -85,6 +119,14 @@ std::vector<Building> parseBuildingsXml(const std::string& xml_text,
         "polygon '" + id + "' (line " + std::to_string(poly->GetLineNum()) + ")";
     if (id_attr == nullptr) fail(source_name, where + ": missing attribute id");
     if (!seen.insert(id).second) fail(source_name, where + ": duplicate polygon id");
+    // Only building footprints: polyconvert types OSM's land use, water, ... otherwise.
+    if (const char* type = poly->Attribute("type")) {
+      const std::string t = type;
+      if (t.rfind("building", 0) != 0) {
+        report->skipped.push_back(id + " (type " + t + ")");
+        continue;
+      }
+    }
     Building b;
     b.id = id;
     const char* shape = poly->Attribute("shape");
@@ -96,7 +138,10 @@ std::vector<Building> parseBuildingsXml(const std::string& xml_text,
       fail(source_name, where + ": " + why +
                             " (shape needs >= 3 distinct points of a simple "
                             "polygon)");
-    bool has_height = false;
+    bool has_material = false;
+    std::optional<double> height_tag_m, building_height_tag_m, levels_tag;
+    std::optional<std::string> osm_material, osm_facade_material;
+    bool multipolygon = false;
     // Diffuse-scattering overrides (EffectiveRoughness.h); unset: the material's defaults.
     double er_s = std::nan(""), er_lambda = std::nan("");
     double er_alpha_r = std::nan(""), er_alpha_i = std::nan("");
@@ -106,15 +151,29 @@ std::vector<Building> parseBuildingsXml(const std::string& xml_text,
       const char* value = param->Attribute("value");
       if (key == nullptr) continue;
       const std::string k = key;
-      if (k == "height") {
-        if (value == nullptr || !parseDouble(value, &b.height_m) || !(b.height_m > 0.0))
-          fail(source_name, where + ": param height='" + std::string(value ? value : "") +
-                                "' must be a number of metres > 0");
-        has_height = true;
+      const std::string text = value ? value : "";
+      if (k == "height" || k == "building:height") {
+        double h = 0.0;
+        if (!parseOsmLength_m(text, &h) || !(h > 0.0))
+          fail(source_name, where + ": param " + k + "='" + text +
+                                "' must be a length > 0: metres, or a number with m, km, ft "
+                                "or mi, or 12'6\"");
+        (k == "height" ? height_tag_m : building_height_tag_m) = h;
+      } else if (k == "building:levels") {
+        double levels = 0.0;
+        if (!parseDouble(text, &levels) || !(levels > 0.0) || levels > 500.0)
+          fail(source_name, where + ": param building:levels='" + text +
+                                "' must be a number of storeys in (0, 500]");
+        levels_tag = levels;
+      } else if (k == "building:material" || k == "building:facade:material") {
+        (k == "building:material" ? osm_material : osm_facade_material) = text;
+      } else if (k == "type" && text == "multipolygon") {
+        multipolygon = true;
       } else if (k == "material") {
         if (value == nullptr || !parseMaterial(value, &b.material))
           fail(source_name, where + ": unknown material '" + std::string(value ? value : "") +
                                 "' (allowed: " + allowedMaterialNames() + ")");
+        has_material = true;
       } else if (k == "scattering_s" || k == "scattering_lambda") {
         double v = 0.0;
         if (value == nullptr || !parseDouble(value, &v) || v < 0.0 || v > 1.0)
@@ -140,26 +199,71 @@ std::vector<Building> parseBuildingsXml(const std::string& xml_text,
       if (!std::isnan(er_alpha_i)) er.alpha_i = static_cast<int>(er_alpha_i);
       b.scattering = er;
     }
-    if (!has_height)
-      fail(source_name,
-           where + ": missing <param key=\"height\" value=\"...\"/> (metres above ground, > 0)");
+    // Height: height, else building:height, else building:levels storeys, else the default.
+    if (height_tag_m) {
+      b.height_m = *height_tag_m;
+    } else if (building_height_tag_m) {
+      b.height_m = *building_height_tag_m;
+    } else if (levels_tag) {
+      b.height_m = *levels_tag * tag_options.level_height_m;
+    } else if (tag_options.default_height_m > 0.0) {
+      b.height_m = tag_options.default_height_m;
+      std::ostringstream msg;
+      msg << where << ": no height, building:height or building:levels; "
+          << tag_options.default_height_m << " m assumed";
+      report->warnings.push_back(msg.str());
+    } else {
+      fail(source_name, where +
+                            ": missing <param key=\"height\" value=\"...\"/> (metres above "
+                            "ground, > 0), and no building:height or building:levels to take "
+                            "it from");
+    }
+    // Material: ours (material), else OSM's building:material, else its facade's.
+    if (!has_material && (osm_material || osm_facade_material)) {
+      const std::string& m = osm_material ? *osm_material : *osm_facade_material;
+      const char* tag = osm_material ? "building:material" : "building:facade:material";
+      if (!materialFromOsm(m, &b.material)) {
+        b.material = MaterialId::kConcrete;
+        report->warnings.push_back(where + ": " + tag + "='" + m +
+                                   "' has no ITU-R P.2040 class here; concrete assumed");
+      }
+    }
     out.push_back(std::move(b));
+    from_multipolygon.push_back(multipolygon);
   }
-  return out;
+  // Courtyards: the outer footprint is extruded solid, so its holes are filled.
+  std::vector<bool> courtyard(out.size(), false);
+  for (std::size_t i = 0; i < out.size(); ++i)
+    for (std::size_t j = 0; j < out.size() && from_multipolygon[i] && !courtyard[i]; ++j)
+      if (j != i && isCourtyardOf(out[i], out[j])) {
+        courtyard[i] = true;
+        report->warnings.push_back("polygon '" + out[i].id + "' lies inside polygon '" + out[j].id +
+                                   "': a courtyard of a multipolygon, dropped (the courtyard "
+                                   "is filled)");
+        report->skipped.push_back(out[i].id + " (courtyard of " + out[j].id + ")");
+      }
+  std::vector<Building> kept;
+  kept.reserve(out.size());
+  for (std::size_t i = 0; i < out.size(); ++i)
+    if (!courtyard[i]) kept.push_back(std::move(out[i]));
+  return kept;
 }
 
-std::vector<Building> loadBuildings(const std::string& poly_path) {
+std::vector<Building> loadBuildings(const std::string& poly_path,
+                                    const BuildingTagOptions& tag_options,
+                                    BuildingsReport* report) {
   std::ifstream in(poly_path, std::ios::binary);
   if (!in) throw std::runtime_error(poly_path + ": cannot open the polygon file");
   std::ostringstream text;
   text << in.rdbuf();
   if (in.bad()) throw std::runtime_error(poly_path + ": read error");
-  return parseBuildingsXml(text.str(), poly_path);
+  return parseBuildingsXml(text.str(), poly_path, tag_options, report);
 }
 
-Scene loadScene(const std::string& poly_path) {
+Scene loadScene(const std::string& poly_path, const BuildingTagOptions& tag_options,
+                BuildingsReport* report) {
   Scene scene;
-  for (Building& b : loadBuildings(poly_path)) scene.addBuilding(std::move(b));
+  for (Building& b : loadBuildings(poly_path, tag_options, report)) scene.addBuilding(std::move(b));
   return scene;
 }
 

@@ -5,7 +5,9 @@
 #include <cmath>
 #include <cstdio>
 #include <initializer_list>
+#include <iostream>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "channel/radio/Constants.h"
@@ -126,9 +128,15 @@ struct ScenarioRun::Impl {
                  static_cast<int>(std::lround(config.run.duration_s / config.run.dt_s)), quiet) {
     sim.start();
     recorder.emplace(dir.file(""));
+    channel::BuildingsReport scene_report;
     auto tracer = std::make_unique<channel::ImageMethodTracer>(
-        channel::loadScene(config.scenario.buildings_file), config.bs, config.ego_arrays,
-        config.raytrace);
+        channel::loadScene(config.scenario.buildings_file, {}, &scene_report), config.bs,
+        config.ego_arrays, config.raytrace);
+    // What the loader assumed (OpenStreetMap footprints without a height, say) is the user's
+    // to know; the records are written all the same.
+    if (!quiet)
+      for (const std::string& w : scene_report.warnings)
+        std::cerr << "cosim run: " << config.scenario.buildings_file << ": " << w << "\n";
     const channel::Scene* scene = &tracer->scene();
     tracking.emplace(config, std::move(tracer), config.bs, scene, dir.file(""),
                      std::move(receivers));

@@ -3,6 +3,7 @@
 
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -173,6 +174,99 @@ TEST(SceneLoader, ScatteringParameterErrorsNameFilePolygonKeyAndRange) {
     EXPECT_NE(msg.find("'tower'"), std::string::npos) << msg;
     EXPECT_NE(msg.find(c.param + "='" + c.value + "'"), std::string::npos) << msg;
     EXPECT_NE(msg.find(c.range), std::string::npos) << msg;
+  }
+}
+
+}  // namespace
+}  // namespace canyon::channel
+
+namespace canyon::channel {
+namespace {
+
+// polyconvert's output for OpenStreetMap: types, OSM tags as params, courtyards as polygons.
+const char* kOsmLike = R"(<additional>
+  <location netOffset="0.00,0.00"/>
+  <poly id="100" type="building" shape="0,0 40,0 40,30 0,30 0,0">
+    <param key="building" value="yes"/><param key="height" value="12 m"/>
+    <param key="building:material" value="glass"/></poly>
+  <poly id="101" type="building" shape="50,0 90,0 90,30 50,30">
+    <param key="building" value="apartments"/><param key="building:levels" value="5"/></poly>
+  <poly id="102" type="landuse" shape="0,40 30,40 30,60"><param key="landuse" value="grass"/></poly>
+  <poly id="200" type="building" shape="100,0 160,0 160,40 100,40">
+    <param key="building" value="yes"/><param key="height" value="72 ft"/>
+    <param key="type" value="multipolygon"/><param key="building:material" value="adobe"/></poly>
+  <poly id="201" type="building" shape="110,10 150,10 150,30 110,30">
+    <param key="building" value="yes"/><param key="height" value="72 ft"/>
+    <param key="type" value="multipolygon"/></poly>
+</additional>)";
+
+TEST(SceneLoader, ReadsPolyconvertOsmOutput) {
+  BuildingsReport report;
+  const std::vector<Building> b = parseBuildingsXml(kOsmLike, "osm.poly.xml", {}, &report);
+  ASSERT_EQ(b.size(), 3u);
+  EXPECT_EQ(b[0].id, "100");
+  EXPECT_DOUBLE_EQ(b[0].height_m, 12.0);
+  EXPECT_EQ(b[0].material, MaterialId::kGlass);
+  EXPECT_EQ(b[1].id, "101");
+  EXPECT_DOUBLE_EQ(b[1].height_m, 15.0);  // 5 storeys of 3 m
+  EXPECT_EQ(b[1].material, MaterialId::kConcrete);
+  EXPECT_EQ(b[2].id, "200");
+  EXPECT_DOUBLE_EQ(b[2].height_m, 72 * 0.3048);
+  EXPECT_EQ(b[2].material, MaterialId::kConcrete);  // adobe: no class, concrete assumed
+  ASSERT_EQ(report.skipped.size(), 2u);
+  EXPECT_EQ(report.skipped[0], "102 (type landuse)");
+  EXPECT_EQ(report.skipped[1], "201 (courtyard of 200)");
+  std::string all;
+  for (const std::string& w : report.warnings) all += w + "\n";
+  EXPECT_NE(all.find("'200'"), std::string::npos) << all;
+  EXPECT_NE(all.find("adobe"), std::string::npos) << all;
+  EXPECT_NE(all.find("courtyard"), std::string::npos) << all;
+}
+
+TEST(SceneLoader, StoreyHeightAndDefaultHeightAreOptions) {
+  const std::string no_height = R"(<additional><poly id="a" type="building" shape="0,0 1,0 1,1">
+      <param key="building" value="yes"/></poly>
+    <poly id="b" type="building" shape="5,0 6,0 6,1"><param key="building:levels" value="4"/>
+    </poly></additional>)";
+  try {
+    parseBuildingsXml(no_height, "x.poly.xml");
+    ADD_FAILURE() << "a footprint without any height was accepted";
+  } catch (const std::runtime_error& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find("x.poly.xml"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("'a'"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("building:levels"), std::string::npos) << msg;
+  }
+  BuildingTagOptions o;
+  o.level_height_m = 3.5;
+  o.default_height_m = 9.0;
+  BuildingsReport report;
+  const std::vector<Building> b = parseBuildingsXml(no_height, "x.poly.xml", o, &report);
+  ASSERT_EQ(b.size(), 2u);
+  EXPECT_DOUBLE_EQ(b[0].height_m, 9.0);
+  EXPECT_DOUBLE_EQ(b[1].height_m, 14.0);
+  ASSERT_EQ(report.warnings.size(), 1u);
+  EXPECT_NE(report.warnings[0].find("9 m assumed"), std::string::npos) << report.warnings[0];
+  o.level_height_m = -1.0;
+  EXPECT_THROW(parseBuildingsXml(no_height, "x.poly.xml", o), std::invalid_argument);
+}
+
+TEST(SceneLoader, BadOsmTagsNameFilePolygonAndTag) {
+  for (const auto& [param, tag] : std::vector<std::pair<std::string, std::string>>{
+           {R"(<param key="height" value="tall"/>)", "height"},
+           {R"(<param key="building:height" value="-3 m"/>)", "building:height"},
+           {R"(<param key="building:levels" value="five"/>)", "building:levels"}}) {
+    const std::string xml = R"(<additional><poly id="p7" type="building" shape="0,0 1,0 1,1">)" +
+                            param + "</poly></additional>";
+    try {
+      parseBuildingsXml(xml, "city.poly.xml");
+      ADD_FAILURE() << param << " was accepted";
+    } catch (const std::runtime_error& e) {
+      const std::string msg = e.what();
+      EXPECT_NE(msg.find("city.poly.xml"), std::string::npos) << msg;
+      EXPECT_NE(msg.find("'p7'"), std::string::npos) << msg;
+      EXPECT_NE(msg.find(tag + "="), std::string::npos) << msg;
+    }
   }
 }
 
