@@ -175,10 +175,12 @@ int datasetCmd(int argc, char** argv) {
       "jobs,j", po::value<int>(&r.jobs)->default_value(0),
       "parallel worker processes (0 = the number of cores)")(
       "start-x-min", po::value<double>(&r.start_x_min_m),
-      "lowest ego.start_x_m [m] (default: the lowest start whose whole run the BS sector "
+      "lowest start [m]: ego.start_x_m on a straight single-edge road along +x, else "
+      "ego.start_s_m along the route (default: the lowest start whose whole run the BS sector "
       "covers, 67.2 m for the default scenario; allowed down to the lane's start + 5 m)")(
       "start-x-max", po::value<double>(&r.start_x_max_m),
-      "highest ego.start_x_m [m] (default: the highest start whose whole run the BS sector "
+      "highest start [m], as --start-x-min (default: the highest start whose whole run the BS "
+      "sector "
       "covers, 131.2 m; allowed up to where the run still ends 5 m before the lane's end)")(
       "lanes", po::value<std::string>(&r.lanes),
       "ego lanes L1,L2,... to draw from, one per trajectory (default: ego.lane)")(

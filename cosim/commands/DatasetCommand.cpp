@@ -1,5 +1,7 @@
 #include "cosim/commands/DatasetCommand.h"
 
+#include "cosim/config/EgoRoute.h"
+
 #include <unistd.h>
 
 #include <algorithm>
@@ -15,6 +17,7 @@
 
 #include "channel/radio/BeamPlan.h"
 #include "channel/radio/Ura.h"
+#include "cosim/config/EgoRoute.h"
 #include "cosim/config/SeedSequence.h"
 #include "cosim/config/ValueList.h"
 #include "cosim/jobs/Interrupt.h"
@@ -50,13 +53,13 @@ std::string formatX(double x_m) {
 /// The planned trajectory's --set list (the user's first, ours last so that ours win).
 std::vector<std::string> trajectoryOverrides(const std::vector<std::string>& user,
                                              std::uint64_t seed, double start_x_m,
-                                             const std::string& lane,
-                                             const std::string& speed_kmh) {
+                                             const std::string& lane, const std::string& speed_kmh,
+                                             const std::string& start_key) {
   std::vector<std::string> o = user;
   if (!lane.empty()) o.push_back("ego.lane=" + lane);
   if (!speed_kmh.empty()) o.push_back("ego.speed_kmh=" + speed_kmh);
   o.push_back("run.seed=" + std::to_string(seed));
-  o.push_back("ego.start_x_m=" + formatX(start_x_m));
+  o.push_back(start_key + "=" + formatX(start_x_m));
   return o;
 }
 
@@ -101,8 +104,8 @@ bool DatasetRequest::IsValid(std::string* why) const {
                 formatX(start_x_max_m));
   for (const std::string& s : overrides) {
     const std::string key = s.substr(0, s.find('='));
-    if (key == "ego.start_x_m")
-      return fail("--set ego.start_x_m: chosen per trajectory; use --start-x-min/--start-x-max");
+    if (key == "ego.start_x_m" || key == "ego.start_s_m")
+      return fail("--set " + key + ": chosen per trajectory; use --start-x-min/--start-x-max");
     if (key == "ego.lane" && !lanes.empty())
       return fail("--set ego.lane together with --lanes: give one of them");
     if (key == "ego.speed_kmh" && !speeds_kmh.empty())
@@ -111,11 +114,33 @@ bool DatasetRequest::IsValid(std::string* why) const {
   return true;
 }
 
+namespace {
+/// The route lane's start coordinate at arc length s: x on a straight road along +x (the alias
+/// ego.start_x_m), else s itself (ego.start_s_m).
+struct StartCoordinate {
+  RouteLane lane;
+  driver::LanePolyline line;
+  bool in_x;
+  double at(double s) const { return in_x ? line.pointAt(s).x() : s; }
+  const char* key() const { return in_x ? "ego.start_x_m" : "ego.start_s_m"; }
+};
+StartCoordinate startCoordinate(const CosimConfig& config) {
+  RouteLane lane = egoRouteLane(config);
+  driver::LanePolyline line(lane.shape_m);
+  const bool in_x = isStraightAlongX(lane);
+  return {std::move(lane), std::move(line), in_x};
+}
+double routeSpeedMps(const RouteLane& lane) {
+  double v = 0.0;
+  for (const RouteLanePiece& p : lane.pieces) v = std::max(v, p.speed_mps);
+  return v;
+}
+}  // namespace
+
 StartRange egoStartRange(const CosimConfig& config) {
-  const NetLane lane =
-      readNetLane(config.scenario.net_file, config.scenario.edge_id, config.ego.lane);
-  const driver::LanePolyline line(lane.shape_m);
-  const double v_mps = std::max(config.ego.speed_kmh / 3.6, lane.speed_mps);
+  const StartCoordinate start = startCoordinate(config);
+  const driver::LanePolyline& line = start.line;
+  const double v_mps = std::max(config.ego.speed_kmh / 3.6, routeSpeedMps(start.lane));
   const double travel_m = v_mps * config.run.duration_s;
   const double half_m = 0.5 * config.ego.length_m;
   const double s_min = half_m + kLaneEndMargin_m;
@@ -129,31 +154,38 @@ StartRange egoStartRange(const CosimConfig& config) {
                   (line.length() - 2 * half_m - 2 * kLaneEndMargin_m) / v_mps);
     throw ConfigError(buf);
   }
-  const double x0 = line.pointAt(s_min).x(), x1 = line.pointAt(s_max).x();
-  return {std::min(x0, x1), std::max(x0, x1)};
+  const double x0 = start.at(s_min), x1 = start.at(s_max);
+  return {std::min(x0, x1), std::max(x0, x1), start.key()};
 }
 
 StartRange egoCoveredStartRange(const CosimConfig& config) {
   const StartRange lane = egoStartRange(config);
-  const NetLane net =
-      readNetLane(config.scenario.net_file, config.scenario.edge_id, config.ego.lane);
-  const driver::LanePolyline line(net.shape_m);
-  const double v_mps = std::max(config.ego.speed_kmh / 3.6, net.speed_mps);
+  const StartCoordinate start = startCoordinate(config);
+  const driver::LanePolyline& line = start.line;
+  const double v_mps = std::max(config.ego.speed_kmh / 3.6, routeSpeedMps(start.lane));
   const double travel_m = v_mps * config.run.duration_s;
-  const double sector_rad = radio::InitialAccessBeamOptions{}.bs_az_max_rad;
+  const double sector_rad = config.bs_sector.beamOptions().bs_az_max_rad;
   const Eigen::Vector2d bs = config.bs.position_world_m.head<2>();
   auto covered = [&](double s) {
     const Eigen::Vector2d d = line.pointAt(s) - bs;
     return std::abs(radio::wrapToPi(std::atan2(d.y(), d.x()) - config.bs.boresight_az_world_rad)) <=
            sector_rad;
   };
-  // Scan the lane's start positions in 0.1 m steps; both ends of the run must be covered
-  // (the sector is convex, so the whole run then is).
+  // Scan the lane's start positions in 0.1 m steps; the run's both ends and every 0.1 m
+  // between them along the route must be covered (on a curved route the sector's convexity
+  // does not make the ends enough).
+  constexpr double kStep_m = 0.1;
+  auto whole_run_covered = [&](double s) {
+    if (!covered(s) || !covered(s + travel_m)) return false;
+    for (double u = s + kStep_m; u < s + travel_m; u += kStep_m)
+      if (!covered(u)) return false;
+    return true;
+  };
   double lo = NAN, hi = NAN;
-  for (double s = 0.0; s + travel_m <= line.length(); s += 0.1) {
-    const double x = line.pointAt(s).x();
+  for (double s = 0.0; s + travel_m <= line.length(); s += kStep_m) {
+    const double x = start.at(s);
     if (x < lane.min_x_m || x > lane.max_x_m) continue;
-    if (!covered(s) || !covered(s + travel_m)) continue;
+    if (!whole_run_covered(s)) continue;
     if (std::isnan(lo)) lo = x;
     hi = x;
   }
@@ -162,7 +194,7 @@ StartRange egoCoveredStartRange(const CosimConfig& config) {
                       formatX(travel_m) +
                       " m inside the BS sector; shorten run.duration_s or give --start-x-min "
                       "and --start-x-max");
-  return {std::min(lo, hi), std::max(lo, hi)};
+  return {std::min(lo, hi), std::max(lo, hi), start.key()};
 }
 
 DatasetPlan planDataset(const DatasetRequest& request) {
@@ -241,7 +273,8 @@ DatasetPlan planDataset(const DatasetRequest& request) {
     const double x = r.min_x_m + u * (r.max_x_m - r.min_x_m);
     t.start_x_m = std::clamp(std::round(x * 1000.0) / 1000.0, r.min_x_m, r.max_x_m);
     t.split = i >= n - plan.num_test_trajectories ? "test" : "train";
-    t.overrides = trajectoryOverrides(request.overrides, t.seed, t.start_x_m, t.lane, t.speed_kmh);
+    t.overrides =
+        trajectoryOverrides(request.overrides, t.seed, t.start_x_m, t.lane, t.speed_kmh, r.key);
     plan.trajectories.push_back(std::move(t));
   }
   // Every trajectory's configuration must load before any worker starts.

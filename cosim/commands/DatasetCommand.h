@@ -60,14 +60,17 @@ struct DatasetPlan {
 /// ego.speed_kmh (or the lane's limit, if higher) stays on its lane, 5 m clear of both ends:
 /// read from the lane's shape in scenario.net_file. Throws ConfigError when the run is longer
 /// than the lane allows.
+/// The range is in the start's configuration key: ego.start_x_m (x) on a straight single-edge
+/// road along +x, as before routes, else ego.start_s_m (arc length along the route).
 struct StartRange {
-  double min_x_m = 0.0;
-  double max_x_m = 0.0;
+  double min_x_m = 0.0;  ///< lowest value of `key`
+  double max_x_m = 0.0;  ///< highest value of `key`
+  std::string key = "ego.start_x_m";
 };
 StartRange egoStartRange(const CosimConfig& config);
-/// The part of egoStartRange() whose whole run stays inside the BS sector (|az| <= the
-/// initial-access sector's bs_az_max_rad from the BS boresight): where the BS's beams and the
-/// tracker's AoD dictionary reach the ego, as in the paper's trajectories (the authors' ds1
+/// The part of egoStartRange() whose whole run (every 0.1 m of it, along the route) stays
+/// inside the BS sector (|az| <= bs.sector_az_max_deg from the BS boresight): where the BS's beams
+/// and the tracker's AoD dictionary reach the ego, as in the paper's trajectories (the authors' ds1
 /// runs x = 122..153 m in front of the BS at x = 120 m). Throws ConfigError when empty.
 StartRange egoCoveredStartRange(const CosimConfig& config);
 

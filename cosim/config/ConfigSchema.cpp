@@ -137,6 +137,47 @@ void ConfigSchema::addIntList(const std::string& key, std::vector<int>* field,
        }});
 }
 
+void ConfigSchema::addStringList(const std::string& key, std::vector<std::string>* field,
+                                 const std::string& doc) {
+  add({key, doc, "comma-separated names, or empty for none",
+       [=](const std::string& value, const std::string& origin) {
+         std::vector<std::string> out;
+         if (!trim(value).empty()) {
+           std::stringstream ss(value);
+           for (std::string item; std::getline(ss, item, ',');) {
+             if (trim(item).empty()) fail(origin, key, value, "an empty name in the list");
+             out.push_back(trim(item));
+           }
+         }
+         *field = std::move(out);
+       },
+       [=] {
+         std::string s;
+         for (const std::string& v : *field) s += (s.empty() ? "" : ",") + v;
+         return s;
+       }});
+}
+
+void ConfigSchema::addOptionalDouble(const std::string& key, std::optional<double>* field,
+                                     const std::string& doc, Range range) {
+  const bool bounded = !std::isinf(range.min) || !std::isinf(range.max);
+  add({key, doc,
+       (bounded ? "a number in " + rangeText(range) : std::string("a number")) +
+           ", or empty for none",
+       [=](const std::string& value, const std::string& origin) {
+         if (trim(value).empty()) {
+           field->reset();
+           return;
+         }
+         // Infinite values are left to the key's own check, which knows the allowed range.
+         const double v = parseDouble(key, value, origin);
+         if (v < range.min || v > range.max)
+           fail(origin, key, value, "out of range, allowed " + rangeText(range));
+         *field = v;
+       },
+       [=] { return *field ? formatDouble(**field) : std::string(); }});
+}
+
 void ConfigSchema::addBool(const std::string& key, bool* field, const std::string& doc) {
   add({key, doc, "true or false",
        [=](const std::string& value, const std::string& origin) {

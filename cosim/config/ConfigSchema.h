@@ -4,6 +4,7 @@
 #include <functional>
 #include <limits>
 #include <map>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -38,6 +39,12 @@ class ConfigSchema {
   /// Comma-separated integers, each in `range`.
   void addIntList(const std::string& key, std::vector<int>* field, const std::string& doc,
                   Range range = {});
+  /// Comma-separated names (white space trimmed); an empty value is the empty list.
+  void addStringList(const std::string& key, std::vector<std::string>* field,
+                     const std::string& doc);
+  /// A number in `range`, or an empty value for none (written back empty).
+  void addOptionalDouble(const std::string& key, std::optional<double>* field,
+                         const std::string& doc, Range range = {});
   /// A string restricted to `allowed`.
   void addChoice(const std::string& key, std::string* field, const std::string& doc,
                  std::vector<std::string> allowed);

@@ -8,6 +8,7 @@
 #include <cstdlib>
 #include <limits>
 
+#include "cosim/config/EgoRoute.h"
 #include "cosim/config/PlausibleRegion.h"
 #include "cosim/config/SeedSequence.h"
 #include "cosim/sumo/NetFile.h"
@@ -32,28 +33,6 @@ const std::vector<std::pair<std::string, channel::ElementPattern>> kPatternChoic
 const std::vector<std::pair<std::string, radio::AcquisitionTiming>> kAcquisitionTimingChoices = {
     {"detected", radio::AcquisitionTiming::kDetected},
     {"true_for_evaluation", radio::AcquisitionTiming::kTrueForEvaluation}};
-/// The ego's lane exists and its body fits on it at the start (SUMO would otherwise move it,
-/// silently, to the lane's end).
-void checkEgoOnRoad(const CosimConfig& c) {
-  const NetLane lane = readNetLane(c.scenario.net_file, c.scenario.edge_id, c.ego.lane);
-  const driver::LanePolyline line(lane.shape_m);
-  const double half_m = 0.5 * c.ego.length_m;
-  if (line.length() < c.ego.length_m)
-    throw ConfigError("ego.length_m = " + std::to_string(c.ego.length_m) + ": longer than lane " +
-                      std::to_string(c.ego.lane) + " (" + std::to_string(line.length()) + " m)");
-  const double x0 = line.pointAt(half_m).x(), x1 = line.pointAt(line.length() - half_m).x();
-  const double lo = std::min(x0, x1), hi = std::max(x0, x1);
-  const double x = c.ego.start_x_m;
-  if (!(std::isfinite(x) && x >= lo - 1e-9 && x <= hi + 1e-9)) {
-    char buf[320];
-    std::snprintf(buf, sizeof buf,
-                  "ego.start_x_m = %g: allowed [%.3f, %.3f] m (the ego's %.2f m body on lane %d "
-                  "of edge '%s')",
-                  x, lo, hi, c.ego.length_m, c.ego.lane, c.scenario.edge_id.c_str());
-    throw ConfigError(buf);
-  }
-}
-
 /// The SUMO the libtraci backend starts can be found (else SUMO's client waits a minute for a
 /// connection that never comes).
 void checkSumoBinary(const CosimConfig& c) {
@@ -78,9 +57,32 @@ void checkSumoBinary(const CosimConfig& c) {
 
 }  // namespace
 
+bool BsSectorOptions::IsValid(std::string* why) const {
+  auto fail = [&](const std::string& msg) {
+    if (why) *why = msg;
+    return false;
+  };
+  if (!(az_max_deg > 0.0 && az_max_deg <= 90.0))
+    return fail("bs.sector_az_max_deg = " + std::to_string(az_max_deg) + ": allowed (0, 90]");
+  if (!(el_min_deg >= -90.0 && el_min_deg < el_max_deg))
+    return fail("bs.sector_el_min_deg = " + std::to_string(el_min_deg) +
+                ": allowed [-90, bs.sector_el_max_deg)");
+  if (!(el_max_deg <= 90.0))
+    return fail("bs.sector_el_max_deg = " + std::to_string(el_max_deg) + ": allowed (el_min, 90]");
+  return true;
+}
+
+radio::InitialAccessBeamOptions BsSectorOptions::beamOptions() const {
+  radio::InitialAccessBeamOptions o;
+  o.bs_az_max_rad = canyon::degToRad(az_max_deg);
+  o.bs_el_min_rad = canyon::degToRad(el_min_deg);
+  o.bs_el_max_rad = canyon::degToRad(el_max_deg);
+  return o;
+}
+
 bool CosimConfig::IsValid(std::string* why) const {
   if (!scenario.IsValid(why) || !run.IsValid(why) || !sumo.IsValid(why) || !traffic.IsValid(why) ||
-      !ego.IsValid(why))
+      !ego.IsValid(why) || !bs_sector.IsValid(why))
     return false;
   std::string sub_why;
   if (!raytrace.IsValid(&sub_why)) {
@@ -121,7 +123,11 @@ ConfigSchema makeConfigSchema(CosimConfig* c) {
   s.addPath("scenario.net_file", &c->scenario.net_file, "SUMO network (.net.xml)");
   s.addPath("scenario.buildings_file", &c->scenario.buildings_file,
             "building polygons with height and material (SUMO additional file)");
-  s.addString("scenario.edge_id", &c->scenario.edge_id, "edge the traffic and the ego drive on");
+  s.addString("scenario.edge_id", &c->scenario.edge_id,
+              "edge the traffic and the ego drive on when scenario.route is empty");
+  s.addStringList("scenario.route", &c->scenario.route,
+                  "the ego's (and the traffic's) route edges in order, joined through the "
+                  "junctions' internal lanes (empty: scenario.edge_id alone)");
 
   s.addDouble("run.duration_s", &c->run.duration_s, "simulated time after the ego appears [s]",
               R{1e-3, 3600});
@@ -163,7 +169,12 @@ ConfigSchema makeConfigSchema(CosimConfig* c) {
               "free distance around the ego's start on its lane [m]", R{0, 200});
 
   s.addInt("ego.lane", &c->ego.lane, "ego lane index (0 = rightmost)", R{0, 15});
-  s.addDouble("ego.start_x_m", &c->ego.start_x_m, "x of the ego's centre at the first step [m]");
+  s.addOptionalDouble("ego.start_s_m", &c->ego.start_s_m,
+                      "arc length of the ego's centre along its route lane at the first step [m] "
+                      "(give this or ego.start_x_m)");
+  s.addOptionalDouble("ego.start_x_m", &c->ego.start_x_m,
+                      "x of the ego's centre at the first step [m]: ego.start_s_m's alias on a "
+                      "straight single-edge road along +x");
   s.addDouble("ego.speed_kmh", &c->ego.speed_kmh, "ego desired speed [km/h]", R{1, 200});
   s.addDouble("ego.length_m", &c->ego.length_m, "ego length [m]", R{1, 30});
   s.addDouble("ego.width_m", &c->ego.width_m, "ego width [m]", R{0.5, 5});
@@ -207,6 +218,12 @@ ConfigSchema makeConfigSchema(CosimConfig* c) {
                "BS array facing, CCW from +x [deg]", R{-180, 180});
   s.addInt("bs.columns", &c->bs.shape.columns, "BS URA horizontal elements", R{1, 256});
   s.addInt("bs.rows", &c->bs.shape.rows, "BS URA vertical elements", R{1, 256});
+  s.addDouble("bs.sector_az_max_deg", &c->bs_sector.az_max_deg,
+              "BS sector: |azimuth| from the boresight at most [deg]", R{1e-6, 90});
+  s.addDouble("bs.sector_el_min_deg", &c->bs_sector.el_min_deg,
+              "BS sector: lowest elevation [deg] (< sector_el_max_deg)", R{-90, 90});
+  s.addDouble("bs.sector_el_max_deg", &c->bs_sector.el_max_deg,
+              "BS sector: highest elevation [deg]", R{-90, 90});
 
   s.addDouble("ego_arrays.height_m", &c->ego_arrays.height_m, "roof array height [m]", R{0.1, 10});
   s.addInt("ego_arrays.columns", &c->ego_arrays.shape.columns, "ego URA horizontal elements",

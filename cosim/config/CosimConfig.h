@@ -4,6 +4,7 @@
 #include <vector>
 
 #include "channel/radio/ArrayLayout.h"
+#include "channel/radio/BeamPlan.h"
 #include "channel/radio/RadioOptions.h"
 #include "channel/raytrace/ImageMethodTracer.h"
 #include "cosim/config/ConfigSchema.h"
@@ -20,6 +21,17 @@
 //   radio.carrier_hz), [tracker] TrackerLoopOptions, [odometry] OdometryOptions (its seed
 //   from run.seed), [metrics] MetricsOptions.
 namespace canyon::cosim {
+
+/// [bs] sector_*: the BS's sector, a fact of the scenario (degrees, as configured). Its beams
+/// at initial access and F-MOMP's dictionaries cover it; the dataset planner keeps runs in it.
+struct BsSectorOptions {
+  double az_max_deg = 70.0;   ///< |azimuth| from the boresight <= this, (0, 90]
+  double el_min_deg = -30.0;  ///< lowest elevation, [-90, el_max_deg)
+  double el_max_deg = -2.0;   ///< highest elevation, (el_min_deg, 90]
+  bool IsValid(std::string* why) const;
+  /// The initial-access beam options with this sector (the ego's field of view default).
+  radio::InitialAccessBeamOptions beamOptions() const;
+};
 
 /// [tracker]: the receiver side of the loop.
 struct TrackerLoopOptions {
@@ -67,6 +79,7 @@ struct CosimConfig {
   driver::LookaheadDriverOptions driver = withProfile({}, driverProfile("paper"));
   double driver_preroll_s = driverProfile("paper").preroll_s;
   radio::BsArray bs;
+  BsSectorOptions bs_sector;
   radio::EgoArrayLayout ego_arrays;
   channel::ImageMethodTracerOptions raytrace;
   radio::RadioOptions radio;

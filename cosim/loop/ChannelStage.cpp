@@ -18,8 +18,9 @@ ChannelStage::ChannelStage(const CosimConfig& config, std::unique_ptr<channel::P
   // Until the receiver says otherwise: initial access (no prior), coarse synchronisation.
   const radio::RadioOptions& r = config.radio;
   for (int a = 0; a < radio::kNumEgoArrays; ++a) {
-    plans_[a] = radio::BeamPlan::initialAccess(r.num_measurements_acquisition, r.num_streams,
-                                               bs.shape, config.ego_arrays.shape);
+    plans_[a] =
+        radio::BeamPlan::initialAccess(r.num_measurements_acquisition, r.num_streams, bs.shape,
+                                       config.ego_arrays.shape, config.bs_sector.beamOptions());
     windows_[a] = radio::ReceiveWindow::acquisition();
   }
 }

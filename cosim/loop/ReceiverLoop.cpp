@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "cosim/config/PlausibleRegion.h"
+#include "cosim/loop/RoadPriorOfConfig.h"
 #include "cosim/loop/ThreadCount.h"
 #include "tracker/common/Stopwatch.h"
 
@@ -15,6 +16,8 @@ namespace {
 tracker::ChannelTrackerOptions channelTrackerOptions(const CosimConfig& config) {
   tracker::ChannelTrackerOptions o;
   o.back_lobe.enabled = config.tracker.back_lobe_resolution;
+  // The BS sector is the scenario's: F-MOMP's acquisition grids and re-acquisition beams.
+  o.array.fmomp.sector = config.bs_sector.beamOptions();
   o.num_threads = resolveThreadCount(config.run.threads);
   return o;
 }
@@ -22,7 +25,10 @@ tracker::ChannelTrackerOptions channelTrackerOptions(const CosimConfig& config) 
 
 tracker::ReceiverPipelineOptions receiverPipelineOptions(const CosimConfig& config) {
   tracker::ReceiverPipelineOptions o;
-  o.road_direction_rad = kRoadDirectionRad;
+  // The map's road direction, read at the receiver's own estimates (RoadPrior.h).
+  const RoadPriorOfConfig road = roadPriorOf(config);
+  o.road_heading_at = road.heading_at;
+  o.road_start_m = road.route_start_m;
   o.plausible_region = plausibleRegionOf(config);
   o.ukf = config.tracker.ukf;
   o.fused = config.tracker.fused;
@@ -63,7 +69,10 @@ ReceiverFacts receiverFacts(const CosimConfig& config, const radio::BsArray& bs)
   f.radio = config.radio;
   f.radio.seed = 0;  // the noise's realisation is not the receiver's to know
   f.dt_s = config.run.dt_s;
-  f.road_direction_rad = kRoadDirectionRad;
+  const RoadPriorOfConfig road = roadPriorOf(config);
+  f.road_heading_at = road.heading_at;
+  f.road_start_m = road.route_start_m;
+  f.road_direction_rad = road.headingAt(road.route_start_m);
   f.orientation_mode = config.tracker.orientation;
   return f;
 }

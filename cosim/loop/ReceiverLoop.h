@@ -21,10 +21,6 @@
 // loop's Receiver interface (cosim/receiver/Receiver.h).
 namespace canyon::cosim {
 
-/// The direction of the scenarios' road, rad from +x: a map fact the receiver may know (the
-/// urban canyon's road and the authors' street both run along +x).
-inline constexpr double kRoadDirectionRad = 0.0;
-
 /// The receiver pipeline's options for `config` (the odometry's data-sheet noise for the UKF).
 tracker::ReceiverPipelineOptions receiverPipelineOptions(const CosimConfig& config);
 

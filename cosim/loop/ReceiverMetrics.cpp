@@ -8,13 +8,14 @@
 #include "channel/radio/Constants.h"
 #include "channel/radio/Ura.h"
 #include "cosim/loop/ReceiverLoop.h"
+#include "cosim/loop/RoadPriorOfConfig.h"
 #include "cosim/records/SummaryFile.h"
 #include "cosim/records/TrackingCsv.h"
 
 namespace canyon::cosim {
 
 ReceiverMetrics::ReceiverMetrics(const CosimConfig& config, const radio::BsArray& bs)
-    : config_(config), channel_errors_(bs, config.ego_arrays) {}
+    : config_(config), channel_errors_(bs, config.ego_arrays), road_prior_(roadPriorOf(config)) {}
 
 void ReceiverMetrics::add(const ReceiverEstimates& est, const channel::PathSet& true_paths,
                           const Eigen::Vector2d& truth, double true_heading_rad,
@@ -40,8 +41,9 @@ void ReceiverMetrics::add(const ReceiverEstimates& est, const channel::PathSet& 
     return std::abs(radio::wrapToPi(heading_rad - true_heading_rad)) * 180.0 / kPi;
   };
   if (r.vochat_valid) vochat_error_deg_.push_back(heading_error_deg(r.vochat_heading_rad));
-  // The orientation baselines: a map's road direction, the EKF's heading state.
-  road_heading_error_deg_.push_back(heading_error_deg(kRoadDirectionRad));
+  // The orientation baselines: the map's road direction (its error where the vehicle is; an
+  // evaluation figure, not the receiver's query), the EKF's heading state.
+  road_heading_error_deg_.push_back(heading_error_deg(road_prior_.headingAt(truth)));
   if (r.ekf_valid) ekf_heading_error_deg_.push_back(heading_error_deg(r.ekf_heading_rad));
   if (r.fused_valid) fused_heading_error_deg_.push_back(heading_error_deg(r.fused_heading_rad));
 }

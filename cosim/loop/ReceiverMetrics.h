@@ -11,6 +11,7 @@
 #include "channel/Path.h"
 #include "cosim/config/CosimConfig.h"
 #include "cosim/loop/ChannelErrors.h"
+#include "cosim/loop/RoadPriorOfConfig.h"
 #include "cosim/receiver/Receiver.h"
 
 // The metrics of one receiver over a run (summary.json's orientation_mode, position_error_m,
@@ -37,6 +38,7 @@ class ReceiverMetrics {
  private:
   CosimConfig config_;
   ChannelErrors channel_errors_;
+  RoadPriorOfConfig road_prior_;  ///< the map's road direction
   std::vector<double> wls_error_m_, ekf_error_m_, ukf_error_m_, vpchat_error_m_, fused_error_m_;
   std::vector<double> fused_heading_error_deg_;  ///< fused estimate, deg
   std::vector<double> vochat_error_deg_;

@@ -52,7 +52,7 @@ TrackingRun::TrackingRun(const CosimConfig& config, std::unique_ptr<channel::Pat
   CosimConfig copy = config;
   record_.config_ini = makeConfigSchema(&copy).effectiveIni();
   record_.seed = config.run.seed;
-  record_.start_x_m = config.ego.start_x_m;
+  record_.start_x_m = config.ego.start_x_m.value_or(std::numeric_limits<double>::quiet_NaN());
   record_.lane = config.ego.lane;
   record_.dt_s = config.run.dt_s;
   record_.num_paths = 0;  // N_est, from the first step's estimates

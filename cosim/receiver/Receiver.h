@@ -10,6 +10,7 @@
 #include "channel/radio/Measurements.h"
 #include "channel/radio/RadioOptions.h"
 #include "channel/radio/ReceiveWindow.h"
+#include "tracker/common/RoadPrior.h"
 #include "tracker/filters/Ukf.h"
 #include "tracker/fmomp/ArrayTracker.h"
 #include "tracker/fmomp/ChannelEstimate.h"
@@ -36,8 +37,12 @@ struct ReceiverFacts {
   /// The front end's parameters (M, N_s, Q, N_d, T_s, sigma^2, ...); the noise seed is not
   /// part of it (zero).
   radio::RadioOptions radio;
-  double dt_s = 0.01;               ///< step length, s
-  double road_direction_rad = 0.0;  ///< a map fact, CCW from +x
+  double dt_s = 0.01;  ///< step length, s
+  /// The map's road direction at a position (the route lane's tangent, tracker/common/
+  /// RoadPrior.h): query it at the receiver's own estimates, never at the true position.
+  tracker::RoadHeadingAt road_heading_at;
+  Eigen::Vector2d road_start_m = Eigen::Vector2d::Zero();  ///< the route's start, world m
+  double road_direction_rad = 0.0;  ///< road_heading_at(road_start_m), CCW from +x
   std::string orientation_mode;     ///< tracker.orientation
 };
 

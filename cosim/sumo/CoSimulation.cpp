@@ -5,6 +5,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "cosim/config/EgoRoute.h"
 #include "cosim/config/SeedSequence.h"
 #include "cosim/sumo/SumoFrame.h"
 #include "tracker/common/Stopwatch.h"
@@ -63,22 +64,32 @@ void CoSimulation::start() {
       (traffic.lane_changes || traffic.lane_change_rate_per_s > 0.0))
     sumo.lane_change_duration_s = traffic.lane_change_duration_s;
   backend_->start(config_.scenario, config_.run, sumo);
-  lanes_ = backend_->lanes(config_.scenario.edge_id);
+  const std::vector<std::string> route = config_.scenario.routeEdges();
+  // The traffic enters on the route's first edge and follows the route.
+  lanes_ = backend_->lanes(route.front());
   if (config_.ego.lane >= static_cast<int>(lanes_.size()))
     throw std::runtime_error("ego.lane = " + std::to_string(config_.ego.lane) + ": edge '" +
-                             config_.scenario.edge_id + "' has lanes 0.." +
-                             std::to_string(lanes_.size() - 1));
+                             route.front() + "' has lanes 0.." + std::to_string(lanes_.size() - 1));
+  // The ego's lane over the whole route (the net's connections and internal lanes) and its
+  // start's arc length along it.
+  route_lane_ = egoRouteLane(config_);
+  ego_lane_.emplace(route_lane_.shape_m);
+  start_s_m_ = std::clamp(egoStartS(config_, route_lane_), 0.0, ego_lane_->length());
   const bool own_traffic = config_.sumo.connect.empty();
   const TrafficOptions& t = config_.traffic;
   if (own_traffic) {
-    backend_->defineRoute(kRouteId, {config_.scenario.edge_id});
+    backend_->defineRoute(kRouteId, route);
     backend_->defineVehicleType({"car", t.car_length_m, t.car_width_m, t.car_height_m, 50.0,
                                  t.min_gap_m, "passenger", t.lane_changes});
     backend_->defineVehicleType({"truck", t.truck_length_m, t.truck_width_m, t.truck_height_m, 50.0,
                                  t.min_gap_m, "truck", t.lane_changes});
     placeInitialTraffic();
   }
-  backend_->defineRoute(kEgoRouteId, {config_.scenario.edge_id});
+  // SUMO inserts the ego on the route edge holding its start (checkEgoOnRoad: not in a
+  // junction), with the rest of the route.
+  const RouteLanePiece& start_piece = route_lane_.pieceAt(start_s_m_);
+  const auto start_edge = std::find(route.begin(), route.end(), start_piece.edge_id);
+  backend_->defineRoute(kEgoRouteId, std::vector<std::string>(start_edge, route.end()));
   const EgoOptions& e = config_.ego;
   backend_->defineVehicleType({kEgoType, e.length_m, e.width_m, e.height_m, e.speed_kmh / 3.6,
                                t.min_gap_m, "passenger", false, true});
@@ -91,14 +102,11 @@ void CoSimulation::start() {
     backend_->step();
   }
 
-  // The ego starts on its lane's centreline at x = start_x_m (projected onto the lane).
-  const LaneInfo& lane = lanes_[config_.ego.lane];
-  ego_lane_.emplace(lane.shape_m);
-  const driver::LaneProjection start =
-      ego_lane_->project(Eigen::Vector2d(e.start_x_m, lane.shape_m.front().y()));
-  const double s0 = std::clamp(start.s_m, 0.0, ego_lane_->length());
-  backend_->addVehicle(kEgoId, kEgoRouteId, kEgoType, config_.ego.lane,
-                       SumoFrame::frontBumperLanePosition(s0, e.length_m), -1.0);
+  // The ego starts on its lane's centreline at arc length start_s_m_ along the route.
+  const double s0 = start_s_m_;
+  backend_->addVehicle(kEgoId, kEgoRouteId, kEgoType, start_piece.lane_index,
+                       SumoFrame::frontBumperLanePosition(s0 - start_piece.s_begin_m, e.length_m),
+                       -1.0);
   if (own_traffic) insertInflow(/*ego_lane_too=*/false);
   backend_->step();
   if (!backend_->hasVehicle(kEgoId) && own_traffic) {
@@ -107,10 +115,10 @@ void CoSimulation::start() {
     backend_->step();
   }
   if (!backend_->hasVehicle(kEgoId))
-    throw std::runtime_error("SUMO could not insert the ego on lane " +
-                             std::to_string(config_.ego.lane) +
-                             " at x = " + std::to_string(e.start_x_m) +
-                             " m (occupied or outside the lane; try another ego.start_x_m)");
+    throw std::runtime_error("SUMO could not insert the ego on lane '" + start_piece.lane_id +
+                             "' at s = " + std::to_string(s0) +
+                             " m along the route (occupied or outside the lane; try another "
+                             "ego.start_s_m)");
 
   // Seen in sumo-gui: the ego in red among the default yellow, the BS as a blue point.
   backend_->setVehicleColor(kEgoId, {230, 20, 20, 255});
@@ -192,9 +200,7 @@ void CoSimulation::placeInitialTraffic() {
         // moves on at the lane speed during the warm-up).
         const double shift_m = lane.max_speed_mps * config_.run.warmup_s;
         const double ego_front =
-            SumoFrame::frontBumperLanePosition(config_.ego.start_x_m - lane.shape_m.front().x(),
-                                               config_.ego.length_m) -
-            shift_m;
+            SumoFrame::frontBumperLanePosition(start_s_m_, config_.ego.length_m) - shift_m;
         if (front > ego_front - config_.ego.length_m - t.ego_clearance_m &&
             front - length < ego_front + t.ego_clearance_m)
           continue;

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "cosim/config/CosimConfig.h"
+#include "cosim/sumo/NetFile.h"
 #include "cosim/sumo/TrafficBackend.h"
 #include "driver_model/LanePolyline.h"
 #include "driver_model/LookaheadDriver.h"
@@ -72,6 +73,8 @@ class CoSimulation {
   CosimConfig config_;
   std::unique_ptr<TrafficBackend> backend_;
   std::vector<LaneInfo> lanes_;
+  RouteLane route_lane_;    ///< the ego's lane over its route, from the net file
+  double start_s_m_ = 0.0;  ///< the ego's start along it
   std::optional<driver::LanePolyline> ego_lane_;
   std::optional<driver::LookaheadDriver> driver_;
   std::mt19937_64 traffic_rng_;

@@ -29,3 +29,35 @@ void readNetBounds(const std::string& net_file, Eigen::Vector2d* min_m, Eigen::V
 NetLane readNetLane(const std::string& net_file, const std::string& edge, int lane);
 
 }  // namespace canyon::cosim
+
+namespace canyon::cosim {
+
+/// One piece of a route's lane: the lane of a route edge, or a junction's internal lane
+/// (`:junction_...`) joining two of them. [s_begin_m, s_end_m] is its arc length along the
+/// joined polyline.
+struct RouteLanePiece {
+  std::string lane_id;
+  std::string edge_id;  ///< the route edge, or the internal edge (":J_0") for a junction piece
+  int lane_index = -1;
+  bool internal = false;
+  double speed_mps = 0.0;  ///< the lane's speed limit
+  double s_begin_m = 0.0, s_end_m = 0.0;
+};
+
+/// The ego's lane over a route of several edges: lane `first_lane` of route[0], then, at each
+/// junction, the connection from the current lane to the next edge (the first one the net
+/// lists) through its internal lanes (`via`), onto the connection's lane of the next edge.
+struct RouteLane {
+  std::vector<Eigen::Vector2d> shape_m;  ///< joined centreline (coincident joints merged)
+  std::vector<RouteLanePiece> pieces;    ///< in the order driven
+  /// The piece holding arc length `s_m` (the first for s < 0, the last past the end).
+  const RouteLanePiece& pieceAt(double s_m) const;
+};
+
+/// The route's lane read from `net_file`. Throws ConfigError naming scenario.route (or
+/// ego.lane), the edge and the file when an edge is missing or internal, the lane does not
+/// exist or no connection leads from the current lane to the next edge.
+RouteLane readRouteLane(const std::string& net_file, const std::vector<std::string>& route,
+                        int first_lane);
+
+}  // namespace canyon::cosim

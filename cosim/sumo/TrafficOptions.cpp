@@ -45,6 +45,12 @@ bool EgoOptions::IsValid(std::string* why) const {
     return failWith(why, "ego.length_m/width_m/height_m: allowed > 0");
   if (!(accel_mps2 > 0 && decel_mps2 > 0))
     return failWith(why, "ego.accel_mps2/decel_mps2: allowed > 0");
+  if (start_s_m.has_value() == start_x_m.has_value())
+    return failWith(
+        why, start_s_m ? "ego.start_s_m and ego.start_x_m: both given; allowed one (start_x_m "
+                         "is start_s_m's alias on a straight road along +x)"
+                       : "ego.start_s_m: required (the start's arc length along the "
+                         "route), or its alias ego.start_x_m on a straight road along +x");
   return true;
 }
 

@@ -1,7 +1,9 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <string>
+#include <vector>
 
 // Options of the SUMO side of a run: scenario files, traffic generation, the ego and the backend.
 namespace canyon::cosim {
@@ -10,7 +12,14 @@ namespace canyon::cosim {
 struct ScenarioFiles {
   std::string net_file;          ///< SUMO .net.xml (made by netconvert from .nod/.edg.xml)
   std::string buildings_file;    ///< SUMO additional polygon file: footprints + height + material
-  std::string edge_id = "main";  ///< the edge the traffic and the ego drive on
+  std::string edge_id = "main";  ///< the edge of the route when `route` is empty
+  /// The edges the ego (and the traffic) drive, in order; empty: {edge_id}. The ego's lane
+  /// joins them through the junctions' internal lanes (NetFile.h, readRouteLane).
+  std::vector<std::string> route;
+  /// `route`, or {edge_id} when it is empty.
+  std::vector<std::string> routeEdges() const {
+    return route.empty() ? std::vector<std::string>{edge_id} : route;
+  }
   bool IsValid(std::string* why) const;
 };
 
@@ -36,9 +45,14 @@ struct TrafficOptions {
 
 /// The ego vehicle (the car under tracking).
 struct EgoOptions {
-  int lane = 3;              ///< SUMO lane index on the edge (3 = leftmost, the 60 km/h lane)
-  double start_x_m = 110.0;  ///< x of the ego's centre at the first step
-  double speed_kmh = 60.0;   ///< the ego's desired speed (SUMO car following may slow it)
+  int lane = 3;  ///< SUMO lane index on the edge (3 = leftmost, the 60 km/h lane)
+  /// Arc length of the ego's centre along its route lane at the first step, m (from the start
+  /// of the route's first lane). Exactly one of start_s_m and start_x_m is given.
+  std::optional<double> start_s_m;
+  /// Alias of start_s_m on a straight single-edge road along +x only: the x of the ego's
+  /// centre at the first step, m (EgoRoute.h, egoStartS).
+  std::optional<double> start_x_m;
+  double speed_kmh = 60.0;  ///< the ego's desired speed (SUMO car following may slow it)
   double length_m = 5.0, width_m = 2.0, height_m = 1.6;  ///< ego body (a TR 37.885 car)
   double accel_mps2 = 2.6, decel_mps2 = 4.5;  ///< longitudinal limits for the ego's speed
   bool IsValid(std::string* why) const;

@@ -86,7 +86,7 @@ TEST(CoSimulation, PrerollStartsTheEgoInItsWanderNearTheStart) {
   for (int seed = 1; seed <= seeds; ++seed) {
     config.run.seed = static_cast<std::uint64_t>(seed);
     const EgoStepState first = runEgo(config).front();
-    EXPECT_NEAR(first.pose.position_m.x(), config.ego.start_x_m, 0.05) << "seed " << seed;
+    EXPECT_NEAR(first.pose.position_m.x(), *config.ego.start_x_m, 0.05) << "seed " << seed;
     EXPECT_LT(std::abs(first.lateral_offset_m), 1.0) << "seed " << seed;
     heading_dev_deg += std::abs(first.heading_deviation_rad) * 180.0 / M_PI / seeds;
   }

@@ -16,6 +16,9 @@ bool ReceiverPipelineOptions::IsValid(std::string* why) const {
   if (!std::isfinite(road_direction_rad))
     return detail::failOption(why, "ReceiverPipelineOptions", "road_direction_rad",
                               road_direction_rad, "finite (rad)");
+  if (!road_start_m.allFinite())
+    return detail::failOption(why, "ReceiverPipelineOptions", "road_start_m", road_start_m.x(),
+                              "finite (m)");
   if (!detail::positiveFinite(ukf_prior_speed_sd_mps))
     return detail::failOption(why, "ReceiverPipelineOptions", "ukf_prior_speed_sd_mps",
                               ukf_prior_speed_sd_mps, "finite and > 0 (m/s)");
@@ -68,19 +71,20 @@ void ReceiverPipeline::reset() {
   last_time_s_.reset();
   last_fused_.reset();
   last_fused_time_s_ = 0.0;
+  last_position_m_ = options_.road_start_m;
   out_ = ReceiverOutput{};
 }
 
 OrientationInput ReceiverPipeline::orientationStep(const ReceiverInput& input) {
   OrientationInput compensation = input.orientation;
   if (compensation.mode == OrientationMode::kNone)
-    compensation.nominal_heading_rad = options_.road_direction_rad;
+    compensation.nominal_heading_rad = options_.roadHeadingAt(last_position_m_);
   if (chat_) {
     // VO-ChAT's prior before its first output (and at steps it cannot run) is its own last
     // heading, else the road's direction.
     const auto t0 = std::chrono::steady_clock::now();
     chat_->beginStep(input.channels);
-    const double prior = chat_->lastHeading().value_or(options_.road_direction_rad);
+    const double prior = chat_->lastHeading().value_or(options_.roadHeadingAt(last_position_m_));
     const std::optional<double> heading = chat_->predictHeading(prior);
     out_.vochat_valid = heading.has_value();
     out_.vochat_heading_rad = heading.value_or(prior);
@@ -118,7 +122,7 @@ void ReceiverPipeline::ekfStep(const ReceiverInput& input, const SingleShotResul
       if (!fix.clock_confirmed) return;
       EkfPrior prior;
       prior.position_sd_m = std::sqrt(std::max(r.trace(), 1e-6));
-      prior.heading_rad = heading ? out_.vochat_heading_rad : options_.road_direction_rad;
+      prior.heading_rad = heading ? out_.vochat_heading_rad : options_.roadHeadingAt(out_.wls_m);
       if (o.use_odometry && odo.speed_mps) {
         prior.speed_mps = *odo.speed_mps;
         prior.speed_sd_mps = odo.speed_sd_mps.value_or(options_.ukf_options.odometer_speed_sd_mps);
@@ -155,7 +159,7 @@ void ReceiverPipeline::ukfStep(const ReceiverInput& input,
   } else if (out_.wls_ok && fix.clock_confirmed) {
     UkfPrior prior;
     prior.position_m = out_.wls_m;
-    prior.heading_rad = options_.road_direction_rad;
+    prior.heading_rad = options_.roadHeadingAt(out_.wls_m);
     prior.c_t_off_m = fix.fix.c_t_off_m;
     if (input.odometry.speed_mps) {
       prior.speed_mps = *input.odometry.speed_mps;
@@ -191,7 +195,7 @@ void ReceiverPipeline::fusedStep(const ReceiverInput& input,
     // The WLS fix, VO-ChAT's heading (its prior when it did not run) and the WLS clock.
     FusedStart start;
     start.position_m = out_.wls_m;
-    start.heading_rad = chat_ ? out_.vochat_heading_rad : options_.road_direction_rad;
+    start.heading_rad = chat_ ? out_.vochat_heading_rad : options_.roadHeadingAt(out_.wls_m);
     start.c_t_off_m = fix.fix.c_t_off_m;
     e = fused_.solve(used, start);
   }
@@ -237,6 +241,12 @@ const ReceiverOutput& ReceiverPipeline::step(const ReceiverInput& input) {
   if (ukf_) ukfStep(input, paths, fix);
   if (options_.fused) fusedStep(input, paths, fix);
   last_time_s_ = input.time_s;
+  if (out_.fused_valid)
+    last_position_m_ = out_.fused_m;
+  else if (out_.wls_ok)
+    last_position_m_ = out_.wls_m;
+  else if (out_.ekf_valid)
+    last_position_m_ = out_.ekf_m;
   out_.localization_ms += msSince(t0);
 
   if (chat_) {

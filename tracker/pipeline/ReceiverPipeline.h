@@ -6,6 +6,7 @@
 
 #include <Eigen/Core>
 
+#include "tracker/common/RoadPrior.h"
 #include "tracker/filters/Ekf.h"
 #include "tracker/filters/Ukf.h"
 #include "tracker/localization/FusedPose.h"
@@ -33,9 +34,17 @@
 namespace canyon::tracker {
 
 struct ReceiverPipelineOptions {
-  /// The road's direction, rad counter-clockwise from +x: a map fact, not a measurement. It is
-  /// VO-ChAT's prior before its first output, the EKF's and the UKF's initial heading and the
-  /// nominal heading of OrientationMode::kNone. Finite. Default: the scenarios' road along +x.
+  /// The road's direction at a position (the map's lane tangent, RoadPrior.h): a map fact,
+  /// not a measurement. It is VO-ChAT's prior before its first output, the nominal heading of
+  /// OrientationMode::kNone (both read at the receiver's last position estimate, or at
+  /// road_start_m before its first), and the initial heading of the EKF, the UKF and the fused
+  /// pose (read at the WLS fix that starts them). Empty: road_direction_rad everywhere.
+  RoadHeadingAt road_heading_at;
+  /// Where road_heading_at is read before the receiver's first position estimate (the start of
+  /// its route), world m, finite.
+  Eigen::Vector2d road_start_m = Eigen::Vector2d::Zero();
+  /// The road's direction where road_heading_at is empty, rad counter-clockwise from +x,
+  /// finite. Default: a road along +x.
   double road_direction_rad = 0.0;
   /// Where the vehicle can be, a map fact (the scenario's net and buildings with a margin,
   /// cosim/config/PlausibleRegion.h): the plausibility gate of the WLS fix and of the fused
@@ -60,6 +69,10 @@ struct ReceiverPipelineOptions {
   double fused_restart_after_s = 0.1;
 
   bool IsValid(std::string* why) const;
+  /// road_heading_at(position_m), or road_direction_rad without it.
+  double roadHeadingAt(const Eigen::Vector2d& position_m) const {
+    return road_heading_at ? road_heading_at(position_m) : road_direction_rad;
+  }
 };
 
 struct ReceiverInput {
@@ -147,6 +160,9 @@ class ReceiverPipeline {
   FusedPoseEstimator fused_;
   std::optional<FusedPoseEstimate> last_fused_;
   double last_fused_time_s_ = 0.0;
+  /// The receiver's own last position estimate (fused, else WLS, else EKF), where the road
+  /// prior is read before this step's fix; road_start_m before the first.
+  Eigen::Vector2d last_position_m_ = Eigen::Vector2d::Zero();
   std::optional<double> last_time_s_;
   ReceiverOutput out_;
 };

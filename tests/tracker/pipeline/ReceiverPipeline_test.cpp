@@ -113,6 +113,51 @@ TEST(ReceiverPipeline, WithoutCompensationTheRoadDirectionIsTheHeadingAssumed) {
   EXPECT_DOUBLE_EQ(first.ekf_heading_rad, road);
 }
 
+TEST(ReceiverPipeline, TheRoadPriorIsReadAtTheReceiversOwnEstimates) {
+  // The map's road direction is a function of position; the pipeline reads it at the route's
+  // start before its first estimate, then at its own last estimate (the fused pose, else the
+  // WLS fix) and, to start the EKF, the UKF and the fused pose, at the fix that starts them.
+  const double road = 0.3;
+  std::vector<Eigen::Vector2d> queries;
+  ReceiverPipelineOptions o;
+  o.road_start_m = Eigen::Vector2d(40.0, -1.75);
+  o.road_heading_at = [&](const Eigen::Vector2d& p) {
+    queries.push_back(p);
+    return road;
+  };
+  ReceiverPipeline pipeline(LocalizationGeometry{}, o);
+  const int start = SingleShotOptions{}.clock_confirm_fixes;
+  Eigen::Vector2d previous = o.road_start_m;
+  for (int k = 0; k <= start; ++k) {
+    const std::size_t before = queries.size();
+    const ReceiverOutput& r = pipeline.step(inputAt(k, road, OrientationInput::none()));
+    ASSERT_TRUE(r.wls_ok) << r.wls_reason;
+    ASSERT_GT(queries.size(), before) << "step " << k;
+    EXPECT_EQ(queries[before], previous) << "step " << k;  // orientation = none's heading
+    EXPECT_LT((r.wls_m - truthAt(k, road)).norm(), 1e-6) << "step " << k;
+    // Only the receiver's own positions are queried.
+    for (std::size_t i = before; i < queries.size(); ++i)
+      EXPECT_TRUE(queries[i] == previous || queries[i] == r.wls_m) << "step " << k;
+    if (r.ekf_valid) {
+      EXPECT_EQ(k, start);
+      EXPECT_DOUBLE_EQ(r.ekf_heading_rad, road);
+      bool read_at_fix = false;
+      for (std::size_t i = before + 1; i < queries.size(); ++i)
+        read_at_fix |= queries[i] == r.wls_m;
+      EXPECT_TRUE(read_at_fix) << "the EKF's heading is read at its starting fix";
+    }
+    previous = r.fused_valid ? r.fused_m : r.wls_m;
+  }
+  // A road whose direction changes along it: the prior read at the start (+x) is wrong for a
+  // car driving at 0.3 rad, so without compensation the first fix is off.
+  ReceiverPipelineOptions bent;
+  bent.road_start_m = Eigen::Vector2d(0.0, 0.0);
+  bent.road_heading_at = [&](const Eigen::Vector2d& p) { return p.x() < 50.0 ? 0.0 : road; };
+  ReceiverPipeline off(LocalizationGeometry{}, bent);
+  const ReceiverOutput& r0 = off.step(inputAt(0, road, OrientationInput::none()));
+  EXPECT_TRUE(!r0.wls_ok || (r0.wls_m - truthAt(0, road)).norm() > 0.5);
+}
+
 TEST(ReceiverPipeline, ResetForgetsTheTrajectory) {
   ReceiverPipeline pipeline(LocalizationGeometry{}, ReceiverPipelineOptions{});
   std::vector<Eigen::Vector2d> first;
@@ -253,6 +298,9 @@ TEST(ReceiverPipeline, BadOptionsThrowNamingTheField) {
   ReceiverPipelineOptions o;
   o.road_direction_rad = std::nan("");
   EXPECT_NE(message(o).find("road_direction_rad"), std::string::npos) << message(o);
+  o = ReceiverPipelineOptions{};
+  o.road_start_m.y() = std::nan("");
+  EXPECT_NE(message(o).find("road_start_m"), std::string::npos) << message(o);
   o = ReceiverPipelineOptions{};
   o.ukf_prior_speed_sd_mps = 0.0;
   EXPECT_NE(message(o).find("ukf_prior_speed_sd_mps"), std::string::npos) << message(o);
