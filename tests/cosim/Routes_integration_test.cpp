@@ -10,6 +10,7 @@
 #include <numbers>
 #include <string>
 
+#include "cosim/commands/DatasetCommand.h"
 #include "cosim/config/CosimConfig.h"
 #include "cosim/config/EgoRoute.h"
 #include "cosim/loop/RoadPriorOfConfig.h"
@@ -141,6 +142,37 @@ TEST_F(Routes, StartChecksNameTheKeys) {
   EXPECT_NE(error({"scenario.route=in,nowhere"}).find("no edge 'nowhere'"), std::string::npos);
   EXPECT_NE(error({"bs.sector_el_min_deg=-1"}).find("bs.sector_el_min_deg = -1"), std::string::npos)
       << error({"bs.sector_el_min_deg=-1"});
+}
+
+TEST_F(Routes, DatasetStartsAlongTheRouteInTheConfiguredSector) {
+  // On the L the planner's starts are arc lengths (ego.start_s_m): a 12 s run at 40 km/h
+  // (the lanes' limit 50 km/h is higher: 13.89 m/s * 12 s) fits with the body and 5 m margins.
+  const CosimConfig c = loadCosimConfig(ini(), {});
+  const StartRange range = egoStartRange(c);
+  const double length_m = driver::LanePolyline(egoRouteLane(c).shape_m).length();
+  EXPECT_EQ(range.key, "ego.start_s_m");
+  EXPECT_NEAR(range.min_x_m, 2.5 + 5.0, 1e-9);
+  EXPECT_NEAR(range.max_x_m, length_m - 2.5 - 13.89 * 12.0 - 5.0, 1e-6);
+  // A BS at the corner's outside facing the junction, its sector narrowed to +-30 deg: every
+  // 0.1 m of each covered run is inside, and the covered starts are a part of the range.
+  const std::vector<std::string> bs = {"bs.x_m=130", "bs.y_m=-30", "bs.boresight_az_deg=135",
+                                       "run.duration_s=4"};
+  std::vector<std::string> narrow = bs;
+  narrow.push_back("bs.sector_az_max_deg=30");
+  const CosimConfig wide_c = loadCosimConfig(ini(), bs), narrow_c = loadCosimConfig(ini(), narrow);
+  const StartRange wide = egoCoveredStartRange(wide_c), cut = egoCoveredStartRange(narrow_c);
+  EXPECT_EQ(cut.key, "ego.start_s_m");
+  EXPECT_GE(cut.min_x_m, wide.min_x_m);
+  EXPECT_LE(cut.max_x_m, wide.max_x_m);
+  EXPECT_LT(cut.max_x_m - cut.min_x_m, wide.max_x_m - wide.min_x_m - 1.0);
+  const driver::LanePolyline line(egoRouteLane(narrow_c).shape_m);
+  const double travel_m = 13.89 * 4.0;
+  for (const double s0 : {cut.min_x_m, cut.max_x_m})
+    for (double s = s0; s <= s0 + travel_m; s += 0.5) {
+      const Eigen::Vector2d d = line.pointAt(s) - Eigen::Vector2d(130.0, -30.0);
+      const double az = driver::wrapAngle(std::atan2(d.y(), d.x()) - 0.75 * std::numbers::pi);
+      EXPECT_LE(std::abs(az), 30.0 * std::numbers::pi / 180.0 + 1e-9) << "s = " << s;
+    }
 }
 
 TEST_F(Routes, RoadPriorIsTheRouteTangent) {
