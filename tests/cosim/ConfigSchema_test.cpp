@@ -118,3 +118,51 @@ TEST(CosimConfig, DriverProfileGivesTheDefaultsAndExplicitKeysWin) {
 
 }  // namespace
 }  // namespace canyon::cosim
+
+namespace canyon::cosim {
+namespace {
+
+TEST(ConfigSchema, StringListsAndOptionalNumbers) {
+  std::vector<std::string> route = {"x"};
+  std::optional<double> start;
+  ConfigSchema s;
+  s.addStringList("scenario.route", &route, "route edges");
+  s.addOptionalDouble("ego.start_s_m", &start, "start", ConfigRange{0, 100});
+  s.load("", {"scenario.route= a , b,c", "ego.start_s_m=12.5"});
+  EXPECT_EQ(route, (std::vector<std::string>{"a", "b", "c"}));
+  EXPECT_EQ(start, 12.5);
+  EXPECT_EQ(s.values().at("scenario.route"), "a,b,c");
+  s.load("", {"scenario.route=", "ego.start_s_m="});
+  EXPECT_TRUE(route.empty());
+  EXPECT_FALSE(start.has_value());
+  EXPECT_EQ(s.values().at("ego.start_s_m"), "");  // written back empty: reads back as none
+  auto error = [&](const std::string& set) {
+    try {
+      s.load("", {set});
+    } catch (const ConfigError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_NE(error("scenario.route=a,,b").find("'scenario.route' = 'a,,b': an empty name"),
+            std::string::npos);
+  EXPECT_NE(error("ego.start_s_m=101").find("'ego.start_s_m' = '101': out of range"),
+            std::string::npos);
+  EXPECT_NE(error("ego.start_s_m=abc").find("not a number"), std::string::npos);
+}
+
+TEST(CosimConfig, TheBsSectorIsConfigurationAndChecked) {
+  const CosimConfig c = loadCosimConfig(kDefaultIni, {"bs.sector_az_max_deg=60"});
+  EXPECT_DOUBLE_EQ(c.bs_sector.beamOptions().bs_az_max_rad, 60.0 * 3.14159265358979323846 / 180);
+  EXPECT_EQ(c.bs_sector.beamOptions().bs_el_min_rad,
+            radio::InitialAccessBeamOptions{}.bs_el_min_rad);  // defaults bit-identical
+  EXPECT_EQ(loadCosimConfig(kDefaultIni, {}).bs_sector.beamOptions().bs_az_max_rad,
+            radio::InitialAccessBeamOptions{}.bs_az_max_rad);
+  EXPECT_NE(errorOf(kDefaultIni, {"bs.sector_el_max_deg=-40"}).find("bs.sector_el_min_deg = -30"),
+            std::string::npos);
+  EXPECT_NE(errorOf(kDefaultIni, {"bs.sector_az_max_deg=100"}).find("bs.sector_az_max_deg"),
+            std::string::npos);
+}
+
+}  // namespace
+}  // namespace canyon::cosim
