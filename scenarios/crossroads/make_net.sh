@@ -1,0 +1,11 @@
+#!/usr/bin/env bash
+# Builds crossroads.net.xml from its sources with SUMO's netconvert (Debian package sumo):
+#   scenarios/crossroads/make_net.sh
+# The junction's internal lanes get 20 points (smooth turns for the driver model); no U-turns;
+# the coordinates stay those of the .nod/.edg files (the junction at the origin).
+# Only the net so far: the buildings, the BS, the traffic and default.ini are issue 27 item 4.
+set -euo pipefail
+cd "$(dirname "$0")"
+netconvert --xml-validation never --no-turnarounds true --junctions.internal-link-detail 20 \
+  --tls.default-type static --offset.disable-normalization true \
+  -n crossroads.nod.xml -e crossroads.edg.xml -x crossroads.con.xml -o crossroads.net.xml
