@@ -11,14 +11,23 @@
 #include "cosim/config/ConfigSchema.h"
 
 namespace canyon::cosim {
+namespace {
+
+// The <net> element of a SUMO network file, read into `doc`; a ConfigError names the file.
+const tinyxml2::XMLElement* loadNet(const std::string& net_file, tinyxml2::XMLDocument* doc) {
+  if (doc->LoadFile(net_file.c_str()) != tinyxml2::XML_SUCCESS)
+    throw ConfigError(net_file + ": cannot read the SUMO network (" + std::string(doc->ErrorStr()) +
+                      ")");
+  const tinyxml2::XMLElement* net = doc->FirstChildElement("net");
+  if (!net) throw ConfigError(net_file + ": not a SUMO network (no <net>)");
+  return net;
+}
+
+}  // namespace
 
 std::vector<NetLane> readNetLanes(const std::string& net_file, const std::string& edge) {
   tinyxml2::XMLDocument doc;
-  if (doc.LoadFile(net_file.c_str()) != tinyxml2::XML_SUCCESS)
-    throw ConfigError(net_file + ": cannot read the SUMO network (" + std::string(doc.ErrorStr()) +
-                      ")");
-  const tinyxml2::XMLElement* net = doc.FirstChildElement("net");
-  if (!net) throw ConfigError(net_file + ": not a SUMO network (no <net>)");
+  const tinyxml2::XMLElement* net = loadNet(net_file, &doc);
   for (const tinyxml2::XMLElement* e = net->FirstChildElement("edge"); e;
        e = e->NextSiblingElement("edge")) {
     if (!e->Attribute("id", edge.c_str())) continue;
@@ -53,11 +62,7 @@ std::vector<NetLane> readNetLanes(const std::string& net_file, const std::string
 
 void readNetBounds(const std::string& net_file, Eigen::Vector2d* min_m, Eigen::Vector2d* max_m) {
   tinyxml2::XMLDocument doc;
-  if (doc.LoadFile(net_file.c_str()) != tinyxml2::XML_SUCCESS)
-    throw ConfigError(net_file + ": cannot read the SUMO network (" + std::string(doc.ErrorStr()) +
-                      ")");
-  const tinyxml2::XMLElement* net = doc.FirstChildElement("net");
-  if (!net) throw ConfigError(net_file + ": not a SUMO network (no <net>)");
+  const tinyxml2::XMLElement* net = loadNet(net_file, &doc);
   Eigen::Vector2d lo = Eigen::Vector2d::Constant(std::numeric_limits<double>::infinity());
   Eigen::Vector2d hi = -lo;
   for (const tinyxml2::XMLElement* e = net->FirstChildElement("edge"); e;
@@ -122,11 +127,7 @@ RouteLane readRouteLane(const std::string& net_file, const std::vector<std::stri
                         int first_lane) {
   if (route.empty()) throw ConfigError("scenario.route: no edge");
   tinyxml2::XMLDocument doc;
-  if (doc.LoadFile(net_file.c_str()) != tinyxml2::XML_SUCCESS)
-    throw ConfigError(net_file + ": cannot read the SUMO network (" + std::string(doc.ErrorStr()) +
-                      ")");
-  const tinyxml2::XMLElement* net = doc.FirstChildElement("net");
-  if (!net) throw ConfigError(net_file + ": not a SUMO network (no <net>)");
+  const tinyxml2::XMLElement* net = loadNet(net_file, &doc);
   struct Lane {
     std::string edge;
     int index = -1;
