@@ -153,6 +153,7 @@ install(DIRECTORY scenarios/ DESTINATION ${CANYON_INSTALL_SCENARIODIR})
 install(FILES scripts/report.py scripts/plot_trace.py scripts/plot_loss.py
               scripts/plot_nets_eval.py scripts/plot_position_cdf.py
               scripts/plot_driver_calibration.py scripts/mcrb_budget.py
+              scripts/check_mcrb_columns.py
         DESTINATION ${CANYON_INSTALL_DATADIR}/scripts)
 install(FILES results/models/vochat.pt results/models/vpchat.pt results/models/README.md
         DESTINATION ${CANYON_INSTALL_DATADIR}/results/models)

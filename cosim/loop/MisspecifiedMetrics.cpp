@@ -5,23 +5,17 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
-#include <stdexcept>
-
-#include <nlohmann/json.hpp>
 
 #include "channel/bounds/ChannelFisher.h"
 #include "channel/bounds/OptimalAssignment.h"
 #include "channel/radio/Constants.h"
 #include "channel/radio/Ura.h"
-#include "cosim/records/SummaryFile.h"
-#include "tracker/common/Statistics.h"
 
 namespace canyon::cosim {
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-constexpr int kEstimators = 5;
-constexpr const char* kEstimatorNames[kEstimators] = {"wls", "ekf", "ukf", "vpchat", "fused"};
+constexpr int kEstimators = kBudgetEstimators;
 constexpr const char* kArrayNames[radio::kNumEgoArrays] = {"front", "back", "right", "left"};
 
 bounds::LocalPath localOf(const tracker::PathEstimate& p) {
@@ -78,13 +72,6 @@ std::vector<std::optional<bounds::LocalPath>> assignTo(
   return out;
 }
 
-double rms(const std::vector<double>& v) {
-  if (v.empty()) return kNaN;
-  double s = 0.0;
-  for (double x : v) s += x * x;
-  return std::sqrt(s / static_cast<double>(v.size()));
-}
-
 std::string number(double x) {
   if (!std::isfinite(x)) return "nan";
   char buf[32];
@@ -93,27 +80,6 @@ std::string number(double x) {
 }
 
 }  // namespace
-
-bool MisspecifiedMetricsOptions::IsValid(std::string* why) const {
-  if (every_steps < 1) {
-    if (why) *why = "every_steps must be >= 1";
-    return false;
-  }
-  if (!(budget_gate > 0.0)) {
-    if (why) *why = "budget_gate must be > 0";
-    return false;
-  }
-  if (!(strong_path_range_db > 0.0)) {
-    if (why) *why = "strong_path_range_db must be > 0";
-    return false;
-  }
-  std::string inner;
-  if (!gospa.IsValid(&inner)) {
-    if (why) *why = "gospa." + inner;
-    return false;
-  }
-  return true;
-}
 
 MisspecifiedMetrics::MisspecifiedMetrics(const radio::RadioOptions& radio, const radio::BsArray& bs,
                                          const radio::EgoArrayLayout& layout,
@@ -130,14 +96,13 @@ MisspecifiedMetrics::MisspecifiedMetrics(const radio::RadioOptions& radio, const
               o.distance = options.gospa.distance;
               return o;
             }()),
+      summary_(options),
       fmomp_(std::make_unique<tracker::FMomp>(fmomp, radio, bs.shape, layout.shape)),
       csv_(csv_path) {
-  std::string why;
-  if (!options.IsValid(&why)) throw std::invalid_argument("MisspecifiedMetricsOptions: " + why);
   std::string header =
       "step,computed,crlb_position_m,lb_position_m,mcrb_position_m,model_position_m,"
       "grid_position_m,noise_position_m";
-  for (const char* e : kEstimatorNames)
+  for (const char* e : kBudgetEstimatorNames)
     header += std::string(",") + e + "_error_m," + e + "_localisation_m";
   for (const char* a : kArrayNames)
     for (const char* f : {"gospa", "gospa_missed", "gospa_false", "lb_delay_ns", "mcrb_delay_ns",
@@ -146,13 +111,14 @@ MisspecifiedMetrics::MisspecifiedMetrics(const radio::RadioOptions& radio, const
   csv_.write(header + "\n");
 }
 
-void MisspecifiedMetrics::add(std::int64_t step, const radio::Measurements& measurements,
-                              const channel::PathSet& paths, const Eigen::Vector2d& center_m,
-                              double heading_rad, double clock_error_s,
-                              const tracker::ChannelTracker& channel,
-                              const tracker::ReceiverOutput& r, double crlb_position_m) {
+StepMisspecifiedBound MisspecifiedMetrics::add(
+    std::int64_t step, const radio::Measurements& measurements, const channel::PathSet& paths,
+    const Eigen::Vector2d& center_m, double heading_rad, double clock_error_s,
+    const tracker::ChannelTracker& channel, const tracker::ReceiverOutput& r,
+    double crlb_position_m) {
   const auto t0 = std::chrono::steady_clock::now();
   ++steps_;
+  StepMisspecifiedBound bound;
   std::vector<std::string> row;
   row.push_back(std::to_string(step));
   const bool compute = step % options_.every_steps == 0;
@@ -180,18 +146,14 @@ void MisspecifiedMetrics::add(std::int64_t step, const radio::Measurements& meas
     for (const tracker::PathEstimate& p : channel.estimate(a).paths)
       if (p.detected) est.push_back(pointOf(localOf(p)));
     const GospaResult g = gospa(est, strong, options_.gospa);
-    gospa_.push_back(g.distance);
-    gospa_missed_.push_back(g.num_missed);
-    gospa_false_.push_back(g.num_false);
-    if (g.assigned > 0) gospa_localisation_rms_.push_back(std::sqrt(g.localisation / g.assigned));
+    summary_.addGospa(g);
     for (std::size_t i = 0; i < est.size(); ++i) {
       const int j = g.truth_of_estimate[i];
       if (j < 0) continue;
       const bounds::PathPoint& t = strong[static_cast<std::size_t>(j)];
-      gospa_delay_ns_.push_back(std::abs(est[i].delay_s - t.delay_s) * 1e9);
-      gospa_aoa_az_deg_.push_back(
-          std::abs(radToDeg(radio::wrapToPi(est[i].aoa_az_rad - t.aoa_az_rad))));
-      gospa_aod_az_deg_.push_back(
+      summary_.addAssignedPair(
+          std::abs(est[i].delay_s - t.delay_s) * 1e9,
+          std::abs(radToDeg(radio::wrapToPi(est[i].aoa_az_rad - t.aoa_az_rad))),
           std::abs(radToDeg(radio::wrapToPi(est[i].aod_az_rad - t.aod_az_rad))));
     }
     per_array[ai][0] = g.distance;
@@ -204,7 +166,8 @@ void MisspecifiedMetrics::add(std::int64_t step, const radio::Measurements& meas
   est_loc.fill(kNaN);
   if (compute) {
     const auto c0 = std::chrono::steady_clock::now();
-    ++computed_;
+    bound.computed = true;
+    bool bounded = false;
     std::array<bounds::ArrayMisspecifiedBound, radio::kNumEgoArrays> ch;
     bounds::AlternativePaths clean_alt, noisy_alt;
     std::array<double, radio::kNumEgoArrays> window{};
@@ -249,8 +212,10 @@ void MisspecifiedMetrics::add(std::int64_t step, const radio::Measurements& meas
       const std::size_t k = static_cast<std::size_t>(k0);
       const double theta0 = ch[ai].pseudo_true[k].delay_in_window_s;
       const double theta_bar = truth[ai][static_cast<std::size_t>(ref)].delay_in_window_s;
-      per_array[ai][3] = ch[ai].lb_sd[k].delay_s * 1e9;
-      per_array[ai][4] = ch[ai].mcrb_sd[k].delay_s * 1e9;
+      bound.lb_delay_s[ai] = ch[ai].lb_sd[k].delay_s;
+      bound.mcrb_delay_s[ai] = ch[ai].mcrb_sd[k].delay_s;
+      per_array[ai][3] = bound.lb_delay_s[ai] * 1e9;
+      per_array[ai][4] = bound.mcrb_delay_s[ai] * 1e9;
       per_array[ai][5] = (theta0 - theta_bar) * 1e9;
       if (clean_alt[ai][k] && noisy_alt[ai][k]) {
         const double c = clean_alt[ai][k]->delay_in_window_s;
@@ -262,11 +227,11 @@ void MisspecifiedMetrics::add(std::int64_t step, const radio::Measurements& meas
         const double az_bar = frontAz(truth[ai][static_cast<std::size_t>(ref)].aoa_local.az_rad);
         const double az_c = frontAz(clean_alt[ai][k]->aoa_local.az_rad);
         const double az_y = frontAz(noisy_alt[ai][k]->aoa_local.az_rad);
-        channel_budgets_.push_back(
-            ChannelBudget{per_array[ai][3], per_array[ai][4], per_array[ai][5], per_array[ai][6],
-                          per_array[ai][7], per_array[ai][8], radToDeg(ch[ai].lb_sd[k].aoa_az_rad),
-                          radToDeg(az0 - az_bar), radToDeg(az_c - az0), radToDeg(az_y - az_c),
-                          radToDeg(az_y - az_bar)});
+        summary_.addChannelBudget(MisspecifiedChannelBudget{
+            per_array[ai][3], per_array[ai][4], per_array[ai][5], per_array[ai][6],
+            per_array[ai][7], per_array[ai][8], radToDeg(ch[ai].lb_sd[k].aoa_az_rad),
+            radToDeg(az0 - az_bar), radToDeg(az_c - az0), radToDeg(az_y - az_c),
+            radToDeg(az_y - az_bar)});
       }
     }
     const bounds::PoseMisspecifiedBound pose = bounds::poseMisspecifiedBound(
@@ -312,13 +277,15 @@ void MisspecifiedMetrics::add(std::int64_t step, const radio::Measurements& meas
         est_loc[static_cast<std::size_t>(i)] =
             (e[static_cast<std::size_t>(i)].second - p_noisy->head<2>()).norm();
       }
-      budgets_.push_back(Budget{lb, mcrb, crlb_position_m, pose.bias_position_m, model, grid, noise,
-                                est_err, est_loc});
-    } else {
-      ++invalid_;
+      summary_.addBudget(MisspecifiedStepBudget{lb, mcrb, crlb_position_m, pose.bias_position_m,
+                                                model, grid, noise, est_err, est_loc});
+      bound.lb_position_m = lb;
+      bound.mcrb_position_m = mcrb;
+      bounded = true;
     }
-    computed_ms_ +=
-        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - c0).count();
+    summary_.addComputedStep(
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - c0).count(),
+        bounded);
   }
   for (double x : {crlb_position_m, lb, mcrb, model, grid, noise}) row.push_back(number(x));
   for (int i = 0; i < kEstimators; ++i) {
@@ -331,136 +298,7 @@ void MisspecifiedMetrics::add(std::int64_t step, const radio::Measurements& meas
   for (std::size_t i = 0; i < row.size(); ++i) line += (i ? "," : "") + row[i];
   csv_.write(line + "\n");
   ms_ += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-}
-
-void MisspecifiedMetrics::addTo(nlohmann::ordered_json* summary) const {
-  using nlohmann::ordered_json;
-  const auto column = [&](double Budget::*f) {
-    std::vector<double> v;
-    for (const Budget& b : budgets_)
-      if (std::isfinite(b.*f)) v.push_back(b.*f);
-    return v;
-  };
-  ordered_json& m = (*summary)["mcrb"];
-  m["every_steps"] = options_.every_steps;
-  m["budget_gate_cells"] = options_.budget_gate;
-  m["computed_steps"] = computed_;
-  m["bounded_steps"] = static_cast<int>(budgets_.size());
-  m["unbounded_steps"] = invalid_;
-  m["position_lb_m"] = percentileSummary(column(&Budget::lb_m));
-  m["position_mcrb_m"] = percentileSummary(column(&Budget::mcrb_m));
-  m["position_model_limit_m"] = percentileSummary(column(&Budget::bias_m));
-  m["position_crlb_m"] = percentileSummary(column(&Budget::crlb_m));
-  std::vector<double> lb_delay, lb_aoa;
-  for (const ChannelBudget& c : channel_budgets_) {
-    lb_delay.push_back(c.lb_delay_ns);
-    lb_aoa.push_back(c.lb_aoa_deg);
-  }
-  m["reference_path_delay_lb_ns"] = percentileSummary(lb_delay);
-  m["reference_path_aoa_az_lb_deg"] = percentileSummary(lb_aoa);
-  // The share of bounded steps on which an estimator's error is below the LB, and its p50
-  // over the LB's p50.
-  ordered_json below = ordered_json::object(), ratio = ordered_json::object();
-  std::vector<double> lbs = column(&Budget::lb_m);
-  std::sort(lbs.begin(), lbs.end());
-  const double lb50 = lbs.empty() ? kNaN : tracker::percentileOfSorted(lbs, 50);
-  for (int i = 0; i < kEstimators; ++i) {
-    int n = 0, under = 0;
-    std::vector<double> err;
-    for (const Budget& b : budgets_) {
-      const double e = b.estimator_m[static_cast<std::size_t>(i)];
-      if (!std::isfinite(e)) continue;
-      ++n;
-      under += e < b.lb_m ? 1 : 0;
-      err.push_back(e);
-    }
-    if (n == 0) continue;
-    std::sort(err.begin(), err.end());
-    below[kEstimatorNames[i]] = static_cast<double>(under) / n;
-    ratio[kEstimatorNames[i]] = tracker::percentileOfSorted(err, 50) / lb50;
-  }
-  m["share_of_steps_below_lb"] = below;
-  m["error_p50_over_lb_p50"] = ratio;
-  m["ms_per_computed_step"] = computed_ > 0 ? computed_ms_ / computed_ : 0.0;
-
-  // Error budget: RMS of each part over the bounded steps, and the parts' quadrature sum over
-  // the measured RMS (1 when the parts are uncorrelated and explain the error).
-  ordered_json& b = (*summary)["error_budget"];
-  ordered_json& pos = b["position_m"];
-  const double model_rms = rms(column(&Budget::model_m)), grid_rms = rms(column(&Budget::grid_m)),
-               noise_rms = rms(column(&Budget::noise_m)), mcrb_rms = rms(column(&Budget::mcrb_m));
-  for (int i = 0; i < kEstimators; ++i) {
-    std::vector<double> err, loc, mo, gr, no;
-    for (const Budget& x : budgets_) {
-      if (!std::isfinite(x.estimator_m[static_cast<std::size_t>(i)])) continue;
-      err.push_back(x.estimator_m[static_cast<std::size_t>(i)]);
-      loc.push_back(x.localisation_m[static_cast<std::size_t>(i)]);
-      mo.push_back(x.model_m);
-      gr.push_back(x.grid_m);
-      no.push_back(x.noise_m);
-    }
-    if (err.empty()) continue;
-    ordered_json& e = pos[kEstimatorNames[i]];
-    e["steps"] = static_cast<int>(err.size());
-    e["measured_rms"] = rms(err);
-    e["model_limit_rms"] = rms(mo);
-    e["grid_greedy_rms"] = rms(gr);
-    e["noise_rms"] = rms(no);
-    e["localisation_rms"] = rms(loc);
-    const double q =
-        std::sqrt(rms(mo) * rms(mo) + rms(gr) * rms(gr) + rms(no) * rms(no) + rms(loc) * rms(loc));
-    e["quadrature_sum"] = q;
-    e["quadrature_sum_over_measured"] = q / rms(err);
-  }
-  pos["all_steps"] = {{"model_limit_rms", model_rms},
-                      {"grid_greedy_rms", grid_rms},
-                      {"noise_rms", noise_rms},
-                      {"mcrb_rms", mcrb_rms}};
-  const auto channel_part = [&](double ChannelBudget::*measured, double ChannelBudget::*mo,
-                                double ChannelBudget::*gr, double ChannelBudget::*no) {
-    std::vector<double> e, a, g, n;
-    for (const ChannelBudget& c : channel_budgets_) {
-      e.push_back(c.*measured);
-      a.push_back(c.*mo);
-      g.push_back(c.*gr);
-      n.push_back(c.*no);
-    }
-    ordered_json j;
-    j["reference_paths"] = static_cast<int>(e.size());
-    j["measured_rms"] = rms(e);
-    j["model_limit_rms"] = rms(a);
-    j["grid_greedy_rms"] = rms(g);
-    j["noise_rms"] = rms(n);
-    const double q = std::sqrt(rms(a) * rms(a) + rms(g) * rms(g) + rms(n) * rms(n));
-    j["quadrature_sum_over_measured"] = q / rms(e);
-    return j;
-  };
-  b["reference_path_delay_ns"] =
-      channel_part(&ChannelBudget::measured_delay_ns, &ChannelBudget::model_delay_ns,
-                   &ChannelBudget::grid_delay_ns, &ChannelBudget::noise_delay_ns);
-  std::vector<double> mcrb_delay;
-  for (const ChannelBudget& c : channel_budgets_) mcrb_delay.push_back(c.mcrb_delay_ns);
-  b["reference_path_delay_ns"]["mcrb_rms"] = rms(mcrb_delay);
-  b["reference_path_aoa_az_deg"] =
-      channel_part(&ChannelBudget::measured_aoa_deg, &ChannelBudget::model_aoa_deg,
-                   &ChannelBudget::grid_aoa_deg, &ChannelBudget::noise_aoa_deg);
-
-  ordered_json& g = (*summary)["channel_gospa"];
-  g["cutoff"] = options_.gospa.cutoff;
-  g["order"] = options_.gospa.order;
-  g["alpha"] = 2;
-  g["delay_scale_ns"] = options_.gospa.distance.delay_scale_s * 1e9;
-  g["aoa_scale_deg"] = radToDeg(options_.gospa.distance.aoa_scale_rad);
-  g["aod_scale_deg"] = radToDeg(options_.gospa.distance.aod_scale_rad);
-  g["strong_path_range_db"] = options_.strong_path_range_db;
-  g["array_steps"] = static_cast<int>(gospa_.size());
-  g["gospa"] = percentileSummary(gospa_);
-  g["assigned_rms_distance"] = percentileSummary(gospa_localisation_rms_);
-  g["missed_strong_paths"] = percentileSummary(gospa_missed_);
-  g["false_paths"] = percentileSummary(gospa_false_);
-  g["assigned_delay_error_ns"] = percentileSummary(gospa_delay_ns_);
-  g["assigned_aoa_az_error_deg"] = percentileSummary(gospa_aoa_az_deg_);
-  g["assigned_aod_az_error_deg"] = percentileSummary(gospa_aod_az_deg_);
+  return bound;
 }
 
 }  // namespace canyon::cosim

@@ -143,13 +143,14 @@ std::string replayTrackingCsv(const TrajectoryRecord& record) {
   std::optional<tracker::nets::ChatTracker> chat = loadChatTracker(config, config.bs);
   tracker::ReceiverPipeline pipeline(tracker::LocalizationGeometry{config.bs, config.ego_arrays},
                                      receiverPipelineOptions(config), chat ? &*chat : nullptr);
-  std::string csv = trackingCsvHeader(config.metrics.crlb, config.tracker.fused);
+  std::string csv = trackingCsvHeader(config.metrics.crlb, config.tracker.fused, record.mcrb);
   for (const TrajectoryStep& s : record.steps) {
     const tracker::OrientationInput orientation =
         orientationInputFor(config.tracker.orientation, s.true_heading_rad);
     const tracker::ReceiverOutput& r = pipeline.step(receiverInputOf(s, config, orientation));
     csv += trackingCsvRow(s.step, r, s.true_xy_m, s.true_clock_error_s,
-                          config.metrics.crlb ? &s.crlb : nullptr, config.tracker.fused);
+                          config.metrics.crlb ? &s.crlb : nullptr, config.tracker.fused,
+                          record.mcrb ? &s.mcrb : nullptr);
   }
   return csv;
 }

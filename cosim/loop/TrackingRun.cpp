@@ -32,8 +32,6 @@ TrackingRun::TrackingRun(const CosimConfig& config, std::unique_ptr<channel::Pat
     metrics_.emplace(config, bs);
     ReceiverRequest request = receiver_->nextRequest();
     channel_.setReceiverRequest(std::move(request.beam_plans[0]), request.windows[0]);
-    tracking_.emplace(record_dir / "tracking.csv");
-    tracking_->write(trackingCsvHeader(config.metrics.crlb, config.tracker.fused));
     if (config.metrics.crlb) crlb_.emplace(config.radio, bs, config.ego_arrays);
     // The misspecified bound's grid-and-greedy part reruns our F-MOMP: defined for our receiver.
     if (config.metrics.mcrb_every_steps > 0)
@@ -44,6 +42,9 @@ TrackingRun::TrackingRun(const CosimConfig& config, std::unique_ptr<channel::Pat
                       loop->channelTracker().tracker(0).fmomp().options(), o,
                       record_dir / "mcrb.csv");
       }
+    tracking_.emplace(record_dir / "tracking.csv");
+    tracking_->write(
+        trackingCsvHeader(config.metrics.crlb, config.tracker.fused, mcrb_.has_value()));
     for (std::unique_ptr<Receiver>& r : receivers.beside) {
       beside_.push_back(std::move(r));
       beside_metrics_.emplace_back(config, bs);
@@ -57,6 +58,7 @@ TrackingRun::TrackingRun(const CosimConfig& config, std::unique_ptr<channel::Pat
   record_.dt_s = config.run.dt_s;
   record_.num_paths = 0;  // N_est, from the first step's estimates
   record_.fused = config.tracker.enabled && config.tracker.fused;
+  record_.mcrb = mcrb_.has_value();
 }
 
 TrajectoryStep TrackingRun::truthStep(const channel::TrafficSnapshot& snapshot) const {
@@ -176,15 +178,17 @@ void TrackingRun::step(const channel::TrafficSnapshot& snapshot) {
   metrics_->add(est, channel_.truePaths(), truth, snapshot.ego.heading_rad, clock_error_s);
   static const tracker::ReceiverOutput kNoPose;
   if (mcrb_)
-    mcrb_->add(snapshot.step, channel_.measurements(), channel_.truePaths(),
-               snapshot.ego.center_world_m, snapshot.ego.heading_rad, clock_error_s,
-               static_cast<const ReceiverLoop&>(*receiver_).channelTracker(),
-               est.pose ? *est.pose : kNoPose,
-               crlb_ ? record_.steps.back().crlb.pose.position_m
-                     : std::numeric_limits<double>::quiet_NaN());
+    record_.steps.back().mcrb =
+        mcrb_->add(snapshot.step, channel_.measurements(), channel_.truePaths(),
+                   snapshot.ego.center_world_m, snapshot.ego.heading_rad, clock_error_s,
+                   static_cast<const ReceiverLoop&>(*receiver_).channelTracker(),
+                   est.pose ? *est.pose : kNoPose,
+                   crlb_ ? record_.steps.back().crlb.pose.position_m
+                         : std::numeric_limits<double>::quiet_NaN());
   tracking_->write(trackingCsvRow(snapshot.step, est.pose ? *est.pose : kNoPose, truth,
                                   clock_error_s, crlb_ ? &record_.steps.back().crlb : nullptr,
-                                  config_.tracker.fused));
+                                  config_.tracker.fused,
+                                  mcrb_ ? &record_.steps.back().mcrb : nullptr));
   tracking_->flush();
   for (std::size_t i = 0; i < beside_.size(); ++i)
     beside_metrics_[i].add(stepReceiver(*beside_[i], input, &beside_metrics_[i]),

@@ -19,7 +19,7 @@ EstimateErrors estimateErrors(const tracker::ReceiverOutput& r, const Eigen::Vec
   return e;
 }
 
-std::string trackingCsvHeader(bool crlb, bool fused) {
+std::string trackingCsvHeader(bool crlb, bool fused, bool mcrb) {
   return std::string(
              "step,selected_array,detected_paths,wls_ok,wls_x_m,wls_y_m,wls_error_m,clock_error_"
              "est_s,"
@@ -27,12 +27,17 @@ std::string trackingCsvHeader(bool crlb, bool fused) {
              "heading_deg,vpchat_x_m,vpchat_y_m,vpchat_error_m,wls_reason") +
          (crlb ? ",crlb_position_m,crlb_heading_deg,crlb_clock_ns,crlb_position_known_heading_m"
                : "") +
+         (mcrb ? ",lb_position_m,mcrb_position_m,lb_delay_ns_front,lb_delay_ns_back,lb_delay_ns_"
+                 "right,lb_delay_ns_left,mcrb_delay_ns_front,mcrb_delay_ns_back,mcrb_delay_ns_"
+                 "right,mcrb_delay_ns_left"
+               : "") +
          (fused ? ",fused_x_m,fused_y_m,fused_error_m,fused_heading_deg\n" : "\n");
 }
 
 std::string trackingCsvRow(int step, const tracker::ReceiverOutput& r,
                            const Eigen::Vector2d& true_xy_m, double true_clock_error_s,
-                           const bounds::StepBound* crlb, bool fused) {
+                           const bounds::StepBound* crlb, bool fused,
+                           const StepMisspecifiedBound* mcrb) {
   const EstimateErrors e = estimateErrors(r, true_xy_m);
   std::string reason = r.wls_reason;  // a free text: keep the row's columns
   std::replace(reason.begin(), reason.end(), ',', ';');
@@ -54,6 +59,19 @@ std::string trackingCsvRow(int step, const tracker::ReceiverOutput& r,
     std::snprintf(text, sizeof text, ",%.6g,%.6g,%.6g,%.6g", b.position_m,
                   b.heading_rad * 180.0 / kPi, b.clock_s * 1e9, b.position_known_heading_m);
     row += text;
+  }
+  if (mcrb != nullptr) {
+    // As mcrb.csv: six significant digits (NaN "nan" where not computed).
+    char text[256];
+    for (double x : {mcrb->lb_position_m, mcrb->mcrb_position_m}) {
+      std::snprintf(text, sizeof text, ",%.6g", x);
+      row += text;
+    }
+    for (const StepMisspecifiedBound::PerArray* v : {&mcrb->lb_delay_s, &mcrb->mcrb_delay_s})
+      for (double x : *v) {
+        std::snprintf(text, sizeof text, ",%.6g", x * 1e9);
+        row += text;
+      }
   }
   if (fused) {
     const double heading_deg = r.fused_valid ? r.fused_heading_rad * 180.0 / kPi : std::nan("");

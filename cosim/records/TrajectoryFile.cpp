@@ -208,6 +208,33 @@ void writeCrlb(H5::Group& g, const TrajectoryRecord& r) {
   writeDataset(c, "path_aod_el_rad", ta, aod_el);
 }
 
+/// The group mcrb/ (metrics.mcrb_every_steps with our receiver): per step the pose LB and
+/// MCRB and per array its reference path's delay LB and MCRB, NaN off the computed steps
+/// (docs/dataset.md).
+void writeMcrb(H5::Group& g, const TrajectoryRecord& r) {
+  if (!r.mcrb) return;
+  const hsize_t T = r.steps.size(), A = kArrays;
+  std::vector<std::uint8_t> computed(T);
+  std::vector<double> lb(T), mcrb(T), lb_delay(T * A), mcrb_delay(T * A);
+  for (hsize_t t = 0; t < T; ++t) {
+    const StepMisspecifiedBound& b = r.steps[t].mcrb;
+    computed[t] = b.computed;
+    lb[t] = b.lb_position_m;
+    mcrb[t] = b.mcrb_position_m;
+    for (hsize_t a = 0; a < A; ++a) {
+      lb_delay[t * A + a] = b.lb_delay_s[a];
+      mcrb_delay[t * A + a] = b.mcrb_delay_s[a];
+    }
+  }
+  H5::Group c = createGroup(g, "mcrb");
+  const Dims t1{T}, ta{T, A};
+  writeDataset(c, "computed", t1, computed);
+  writeDataset(c, "lb_position_m", t1, lb);
+  writeDataset(c, "mcrb_position_m", t1, mcrb);
+  writeDataset(c, "path_lb_delay_s", ta, lb_delay);
+  writeDataset(c, "path_mcrb_delay_s", ta, mcrb_delay);
+}
+
 void writeRecord(H5::Group& parent, const TrajectoryRecord& r) {
   const hsize_t T = r.steps.size();
   const int N = r.num_paths;
@@ -349,6 +376,7 @@ void writeRecord(H5::Group& parent, const TrajectoryRecord& r) {
   writeDataset(g, "odometry_speed_mps", t1, odo_speed);
   writeDataset(g, "odometry_yaw_rate_rps", t1, odo_yaw);
   writeCrlb(g, r);
+  writeMcrb(g, r);
   if (r.fused) {
     std::vector<std::uint8_t> fused_ok(T);
     std::vector<double> fused_xy(T * 2), fused_heading(T);
@@ -525,6 +553,31 @@ void readCrlb(const Reader& in, const H5::Group& g, const std::string& path, Tra
   }
 }
 
+/// mcrb/ of a record, when present (written by runs with metrics.mcrb_every_steps > 0).
+void readMcrb(const Reader& in, const H5::Group& g, const std::string& path, TrajectoryRecord* r) {
+  if (!h5call(in.file(), path, [&] { return g.nameExists("mcrb"); })) return;
+  r->mcrb = true;
+  const std::string c_path = path + "/mcrb";
+  const H5::Group c = in.group(g, path, "mcrb");
+  const hsize_t T = r->steps.size(), A = kArrays;
+  const Dims t1{T}, ta{T, A};
+  const auto computed = in.read<std::uint8_t>(c, c_path, "computed", t1);
+  const auto lb = in.read<double>(c, c_path, "lb_position_m", t1);
+  const auto mcrb = in.read<double>(c, c_path, "mcrb_position_m", t1);
+  const auto lb_delay = in.read<double>(c, c_path, "path_lb_delay_s", ta);
+  const auto mcrb_delay = in.read<double>(c, c_path, "path_mcrb_delay_s", ta);
+  for (hsize_t t = 0; t < T; ++t) {
+    StepMisspecifiedBound& b = r->steps[t].mcrb;
+    b.computed = computed[t] != 0;
+    b.lb_position_m = lb[t];
+    b.mcrb_position_m = mcrb[t];
+    for (hsize_t a = 0; a < A; ++a) {
+      b.lb_delay_s[a] = lb_delay[t * A + a];
+      b.mcrb_delay_s[a] = mcrb_delay[t * A + a];
+    }
+  }
+}
+
 TrajectoryRecord readRecord(const Reader& in, const H5::Group& g, const std::string& path) {
   TrajectoryRecord r;
   r.index = static_cast<int>(in.attrInt(g, path, "index"));
@@ -653,6 +706,7 @@ TrajectoryRecord readRecord(const Reader& in, const H5::Group& g, const std::str
     }
   }
   readCrlb(in, g, path, &r);
+  readMcrb(in, g, path, &r);
   // The fused estimate (tracker.fused), when present (records before it have none).
   if (h5call(in.file(), path, [&] { return g.nameExists("fused_valid"); })) {
     r.fused = true;

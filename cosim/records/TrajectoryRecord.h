@@ -2,6 +2,7 @@
 
 #include <array>
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -25,6 +26,26 @@ struct PositionFix {
   Eigen::Vector2d xy_m = Eigen::Vector2d::Zero();
 };
 
+/// The misspecified bound of a step (metrics.mcrb_every_steps; docs/crlb.md, "Misspecified
+/// bound"), the values of the step's row of mcrb.csv. NaN where not computed (steps off the
+/// every-N grid) or not bounded.
+struct StepMisspecifiedBound {
+  static constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+  using PerArray = std::array<double, radio::kNumEgoArrays>;
+  static constexpr PerArray nanPerArray() {
+    PerArray a{};
+    for (double& x : a) x = kNaN;
+    return a;
+  }
+  bool computed = false;          ///< step % metrics.mcrb_every_steps == 0
+  double lb_position_m = kNaN;    ///< pose LB: sqrt(trace_xy LB_p), MCRB_p plus the bias
+  double mcrb_position_m = kNaN;  ///< pose MCRB: sqrt(trace_xy MCRB_p)
+  /// Per array, its reference path's (the LOS, else the strongest true path) delay LB and
+  /// MCRB (std), s.
+  PerArray lb_delay_s = nanPerArray();
+  PerArray mcrb_delay_s = nanPerArray();
+};
+
 struct TrajectoryStep {
   int step = 0;
   double time_s = 0.0;
@@ -39,6 +60,8 @@ struct TrajectoryStep {
   /// Cramer-Rao bound of the step (metrics.crlb; docs/crlb.md): from the true paths and the
   /// step's measurement model. `computed` false when it was not computed.
   bounds::StepBound crlb;
+  /// The misspecified bound of the step (metrics.mcrb_every_steps with our receiver).
+  StepMisspecifiedBound mcrb;
 
   // --- the receiver's own view (no truth) ---
   /// Per array: F-MOMP's Z (N_est x 6, tracker::ZColumn; AoA local to the array, delay on the
@@ -77,6 +100,9 @@ struct TrajectoryRecord {
   std::string split;
   /// The steps carry the fused estimate (tracker.fused): records.h5 has its datasets.
   bool fused = false;
+  /// The steps carry the misspecified bound (metrics.mcrb_every_steps > 0 with our receiver):
+  /// records.h5 has its group mcrb/ and tracking.csv its columns.
+  bool mcrb = false;
   std::vector<TrajectoryStep> steps;
 };
 

@@ -31,8 +31,8 @@ def _s(v):
 
 
 class Trajectory:
-    """One trajectory group: attrs (dict), step, time_s, truth, true_paths, estimates, crlb
-    (dicts of numpy arrays)."""
+    """One trajectory group: attrs (dict), step, time_s, truth, true_paths, estimates, crlb,
+    mcrb (dicts of numpy arrays)."""
 
     def __init__(self, group):
         self.attrs = {k: (_s(v) if isinstance(v, (bytes, str)) else v.item() if hasattr(v, "item") else v)
@@ -53,6 +53,8 @@ class Trajectory:
             self.true_paths["interaction_kinds"] = tp["interaction_kinds"][:]
         self.estimates = {k: self._read(group, k) for k in ESTIMATE_KEYS if k in group}
         self.crlb = {k: v[:] for k, v in group["crlb"].items()} if "crlb" in group else {}
+        # The misspecified bound (metrics.mcrb_every_steps), NaN off its computed steps.
+        self.mcrb = {k: v[:] for k, v in group["mcrb"].items()} if "mcrb" in group else {}
 
     @staticmethod
     def _read(group, key):

@@ -103,6 +103,11 @@ def test_records_loader(tmp_path):
     assert np.all(np.isnan(t.true_paths["delay_s"][~t.true_paths["mask"]]))
     assert t.estimates["z"].shape == (T, 4, t.attrs["num_paths"], 6)
     assert t.estimates["z_detected"].dtype == bool
+    # The misspecified bound every metrics.mcrb_every_steps (default 10) steps: step 0 of 10.
+    assert t.mcrb["computed"].tolist() == [1] + [0] * (T - 1)
+    assert np.isfinite(t.mcrb["lb_position_m"][0]) and np.isnan(t.mcrb["lb_position_m"][1:]).all()
+    assert t.mcrb["path_lb_delay_s"].shape == (T, 4)
+    assert (t.mcrb["lb_position_m"][0] >= t.mcrb["mcrb_position_m"][0] > 0)
     with h5py.File(tmp_path / "r" / "records.h5") as f:
         assert np.array_equal(f["trajectories/0000/wls_xy_m"][:], t.estimates["wls_xy_m"])
     ds = cc.records.StepDataset(tmp_path / "r" / "records.h5")

@@ -50,10 +50,27 @@ class RecordReplay : public testing::ScratchDirTest {
 TEST_F(RecordReplay, ClosedLoopWithTheNetsAndTheUkf) {
   cosim("run --config " + kIni + " --set run.duration_s=0.6");
   expectReplayEqualsTrackingCsv();
-  // The nets ran: VO-ChAT's heading column is filled at the last step.
+  // The nets ran: VO-ChAT's heading column is filled at the last step (the misspecified
+  // bound's columns are NaN there: it is computed every 10 steps).
   const std::string run = slurp(dir_ / "run" / "tracking.csv");
   const std::string last = run.substr(run.rfind('\n', run.size() - 2) + 1);
-  EXPECT_EQ(last.find(",nan,"), std::string::npos) << last;
+  const auto fields = [](const std::string& line) {
+    std::vector<std::string> f;
+    std::istringstream in(line.substr(0, line.find('\n')));
+    for (std::string x; std::getline(in, x, ',');) f.push_back(x);
+    return f;
+  };
+  const std::vector<std::string> header = fields(run), row = fields(last);
+  const auto column = std::find(header.begin(), header.end(), "vochat_heading_deg");
+  ASSERT_NE(column, header.end());
+  ASSERT_EQ(row.size(), header.size()) << last;
+  EXPECT_NE(row[static_cast<std::size_t>(column - header.begin())], "nan") << last;
+  for (std::size_t i = 0; i < header.size(); ++i) {  // nor any other but the bound's
+    if (header[i].rfind("lb_", 0) != 0 && header[i].rfind("mcrb_", 0) != 0) {
+      EXPECT_NE(row[i], "nan") << header[i] << ": " << last;
+    }
+  }
+  EXPECT_NE(std::find(header.begin(), header.end(), "lb_position_m"), header.end());
 }
 
 TEST_F(RecordReplay, ClosedLoopInTheEvaluationModes) {

@@ -51,6 +51,7 @@ TrajectoryRecord syntheticRecord(int index, int num_steps, int num_paths, std::u
   r.dt_s = 0.01;
   r.split = index % 2 ? "test" : "train";
   r.fused = index % 2 == 0;  // records with and without the fused datasets
+  r.mcrb = index % 3 != 2;   // and with and without the mcrb group
   for (int t = 0; t < num_steps; ++t) {
     TrajectoryStep s;
     s.step = t;
@@ -119,6 +120,19 @@ TrajectoryRecord syntheticRecord(int index, int num_steps, int num_paths, std::u
         b.reference_path_los[static_cast<std::size_t>(a)] = a % 2 == 0;
       }
     }
+    if (r.mcrb && t % 3 == 0) {  // computed every 3rd step, some unbounded
+      StepMisspecifiedBound& b = s.mcrb;
+      b.computed = true;
+      if (t % 2 == 0) {
+        b.lb_position_m = u(rng) * 1e-2;
+        b.mcrb_position_m = u(rng) * 1e-5;
+      }
+      for (std::size_t a = 0; a < b.lb_delay_s.size(); ++a) {
+        if ((t + static_cast<int>(a)) % 2 == 1) continue;  // no reference path
+        b.lb_delay_s[a] = u(rng) * 1e-11;
+        b.mcrb_delay_s[a] = u(rng) * 1e-14;
+      }
+    }
     r.steps.push_back(std::move(s));
   }
   return r;
@@ -140,6 +154,7 @@ void expectSameRecord(const TrajectoryRecord& a, const TrajectoryRecord& b) {
   EXPECT_EQ(a.dt_s, b.dt_s);
   EXPECT_EQ(a.split, b.split);
   EXPECT_EQ(a.fused, b.fused);
+  EXPECT_EQ(a.mcrb, b.mcrb);
   ASSERT_EQ(a.steps.size(), b.steps.size());
   for (std::size_t t = 0; t < a.steps.size(); ++t) {
     SCOPED_TRACE("step " + std::to_string(t));
@@ -193,6 +208,13 @@ void expectSameRecord(const TrajectoryRecord& a, const TrajectoryRecord& b) {
     EXPECT_TRUE(same(x.odometry_speed_mps, y.odometry_speed_mps));
     EXPECT_TRUE(same(x.odometry_yaw_rate_rps, y.odometry_yaw_rate_rps));
     EXPECT_EQ(x.crlb.computed, y.crlb.computed);
+    EXPECT_EQ(x.mcrb.computed, y.mcrb.computed);
+    EXPECT_TRUE(same(x.mcrb.lb_position_m, y.mcrb.lb_position_m));
+    EXPECT_TRUE(same(x.mcrb.mcrb_position_m, y.mcrb.mcrb_position_m));
+    for (std::size_t k = 0; k < x.mcrb.lb_delay_s.size(); ++k) {
+      EXPECT_TRUE(same(x.mcrb.lb_delay_s[k], y.mcrb.lb_delay_s[k]));
+      EXPECT_TRUE(same(x.mcrb.mcrb_delay_s[k], y.mcrb.mcrb_delay_s[k]));
+    }
     EXPECT_EQ(x.crlb.pose.valid, y.crlb.pose.valid);
     EXPECT_TRUE(same(x.crlb.pose.position_m, y.crlb.pose.position_m));
     EXPECT_TRUE(same(x.crlb.pose.heading_rad, y.crlb.pose.heading_rad));
@@ -428,6 +450,15 @@ TEST(TrajectoryFile, H5pyReadsTheLayoutOfDocsDatasetMd) {
      << "assert g['true_xy_m'][4, 0] == x('" << hex(s.true_xy_m.x()) << "')\n"
      << "assert g['z'][4, 2, 2, 3] == x('" << hex(s.z[2](2, 3)) << "')\n"
      << "assert np.isnan(g['z'][4, 2, 1, 3])\n"  // (t + a + k) % 7 == 0: a NaN row entry
+     << "m = g['mcrb']\n"                        // computed on steps 0, 3, 6; bounded on 0, 6
+     << "assert list(m['computed'][:]) == [1, 0, 0, 1, 0, 0, 1, 0, 0] and "
+        "m['computed'].dtype == np.uint8\n"
+     << "assert m['lb_position_m'].shape == (T,) and m['lb_position_m'].dtype == np.float64\n"
+     << "assert list(np.isfinite(m['lb_position_m'][:])) == [t in (0, 6) for t in range(T)]\n"
+     << "assert m['mcrb_position_m'][6] == x('" << hex(r.steps[6].mcrb.mcrb_position_m) << "')\n"
+     << "assert m['path_lb_delay_s'].shape == (T, 4) and m['path_mcrb_delay_s'].shape == (T, 4)\n"
+     << "assert m['path_lb_delay_s'][6, 2] == x('" << hex(r.steps[6].mcrb.lb_delay_s[2]) << "')\n"
+     << "assert np.isnan(m['path_lb_delay_s'][6, 1]) and np.isnan(m['path_lb_delay_s'][1, 0])\n"
      << "assert g['true_paths/gain_im'][4, 0, 1] == x('" << hex(s.true_paths[0][1].gain.imag())
      << "')\n";
   const fs::path script = tempFile("check.py");
