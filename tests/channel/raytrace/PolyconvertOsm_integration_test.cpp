@@ -4,6 +4,8 @@
 
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <string>
 #include <vector>
 
@@ -19,8 +21,14 @@ namespace fs = std::filesystem;
 TEST(PolyconvertOsm, LoaderReadsPolyconvertsOutput) {
   const fs::path dir = fs::temp_directory_path() / ("canyon_osm_" + std::to_string(::getpid()));
   fs::create_directories(dir);
+  struct RemoveAtExit {
+    fs::path p;
+    ~RemoveAtExit() { fs::remove_all(p); }
+  } cleanup{dir};
   const fs::path out = dir / "blocks.poly.xml";
-  const std::string cmd = "polyconvert --osm-files " CANYON_SOURCE_DIR
+  // Without SUMO_HOME polyconvert uses its built-in type maps; Debian's sumo package does not
+  // ship the data/typemap files that SUMO_HOME would point it to.
+  const std::string cmd = "env -u SUMO_HOME polyconvert --osm-files " CANYON_SOURCE_DIR
                           "/tests/channel/data/osm_blocks.osm --all-attributes --proj.utm "
                           "--xml-validation never -o " +
                           out.string() + " > " + (dir / "log").string() + " 2>&1";
@@ -46,7 +54,6 @@ TEST(PolyconvertOsm, LoaderReadsPolyconvertsOutput) {
   Scene scene;
   for (Building& building : std::vector<Building>(b)) scene.addBuilding(std::move(building));
   EXPECT_EQ(scene.buildings().size(), 3u);
-  fs::remove_all(dir);
 }
 
 }  // namespace
