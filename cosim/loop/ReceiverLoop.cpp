@@ -12,16 +12,19 @@
 #include "tracker/common/Stopwatch.h"
 
 namespace canyon::cosim {
-namespace {
+
 tracker::ChannelTrackerOptions channelTrackerOptions(const CosimConfig& config) {
   tracker::ChannelTrackerOptions o;
-  o.back_lobe.enabled = config.tracker.back_lobe_resolution;
+  // The ego elements' pattern is a hardware fact the receiver knows: elements mounted on the
+  // body (3gpp38901_on_body) receive nothing from behind, so there are no back-lobe images to
+  // mirror, and a mirrored path could only be a front path turned round.
+  o.back_lobe.enabled = config.tracker.back_lobe_resolution &&
+                        config.raytrace.ego_pattern != channel::ElementPattern::k3gpp38901OnBody;
   // The BS sector is the scenario's: F-MOMP's acquisition grids and re-acquisition beams.
   o.array.fmomp.sector = config.bs_sector.beamOptions();
   o.num_threads = resolveThreadCount(config.run.threads);
   return o;
 }
-}  // namespace
 
 tracker::ReceiverPipelineOptions receiverPipelineOptions(const CosimConfig& config) {
   tracker::ReceiverPipelineOptions o;

@@ -21,6 +21,10 @@
 // loop's Receiver interface (cosim/receiver/Receiver.h).
 namespace canyon::cosim {
 
+/// The channel tracker's options for `config` (back-lobe resolution only where the ego elements
+/// have a back lobe: not for raytrace.ego_pattern = 3gpp38901_on_body).
+tracker::ChannelTrackerOptions channelTrackerOptions(const CosimConfig& config);
+
 /// The receiver pipeline's options for `config` (the odometry's data-sheet noise for the UKF).
 tracker::ReceiverPipelineOptions receiverPipelineOptions(const CosimConfig& config);
 
