@@ -8,14 +8,15 @@ Inputs (as written by cosim/records/TracePlot.cpp, or by hand):
                aoa_el_deg,interactions   (interactions: [mechanism>]kind[:id[label]]@(x;y;z)|...,
                mechanism diffuse or diffraction; none = a specular reflection)
   --meta       JSON: {"bs": {x,y,z,boresight_deg}, "ego": {x,y,heading_deg,length,width},
-               "arrays": [{name,x,y,z,boresight_deg}], "lanes": [{y,width}], "road_x": [x0,x1],
-               "title": str}   (lanes, road_x and title optional)
+               "arrays": [{name,x,y,z,boresight_deg}],
+               "lanes": [{id,width,internal,points: [[x,y],...]}],
+               "title": str}   (lanes and title optional)
   --out        PNG to write
 Buildings are filled, the road and lanes drawn, vehicles as rotated rectangles, the BS and the
 ego's arrays marked, and every path drawn as a polyline coloured by its power (colour bar);
 LOS paths are highlighted, and the path kinds drawn in distinct styles (legend): specular
 (solid, round markers), diffracted (dashed, triangles at the edge point), diffuse (dotted,
-squares at the tile). Needs matplotlib only.
+squares at the tile). Needs matplotlib (and its numpy) only.
 """
 import argparse
 import csv
@@ -25,11 +26,12 @@ import sys
 import xml.etree.ElementTree as ET
 
 import matplotlib
+import numpy as np
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 from matplotlib import cm, colors  # noqa: E402
-from matplotlib.patches import Polygon, Rectangle  # noqa: E402
+from matplotlib.patches import Polygon  # noqa: E402
 
 MATERIAL_COLOURS = {
     "concrete": "#bdb5a6",
@@ -102,6 +104,37 @@ def box_corners(x, y, heading_deg, length, width):
     return out
 
 
+
+def offset_line(points, d):
+    """The polyline `points` moved sideways by d (left of the direction of travel > 0), with
+    the normals averaged at the vertices; None for fewer than two distinct points."""
+    p = np.asarray(points, dtype=float)
+    if len(p) < 2:
+        return None
+    t = np.diff(p, axis=0)
+    n = np.linalg.norm(t, axis=1)
+    if not np.all(n > 0):
+        keep = np.concatenate([[True], n > 0])
+        p = p[keep]
+        if len(p) < 2:
+            return None
+        t = np.diff(p, axis=0)
+        n = np.linalg.norm(t, axis=1)
+    t = t / n[:, None]
+    normal_seg = np.stack([-t[:, 1], t[:, 0]], axis=1)
+    normal = np.vstack([normal_seg[:1], normal_seg[:-1] + normal_seg[1:], normal_seg[-1:]])
+    normal /= np.linalg.norm(normal, axis=1)[:, None]
+    return p + d * normal
+
+
+def lane_band(points, width):
+    """The lane's area: its left border, then its right border backwards."""
+    left = offset_line(points, 0.5 * width)
+    right = offset_line(points, -0.5 * width)
+    if left is None or right is None:
+        return None
+    return np.vstack([left, right[::-1]])
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
     ap.add_argument("--buildings", required=True)
@@ -126,21 +159,21 @@ def main(argv=None):
     fig, ax = plt.subplots(figsize=(12, 9))
     ax.set_aspect("equal")
 
-    # Road and lanes.
-    lanes = meta.get("lanes", [])
-    road_x = meta.get("road_x")
-    if lanes:
-        x0, x1 = road_x if road_x else (min(p[0] for b in buildings for p in b["points"]),
-                                        max(p[0] for b in buildings for p in b["points"]))
-        y_lo = min(l["y"] - 0.5 * l["width"] for l in lanes)
-        y_hi = max(l["y"] + 0.5 * l["width"] for l in lanes)
-        ax.add_patch(Rectangle((x0, y_lo), x1 - x0, y_hi - y_lo, facecolor="#e6e6e6",
-                               edgecolor="none", zorder=0))
-        edges = sorted({round(l["y"] + s * 0.5 * l["width"], 6) for l in lanes for s in (-1, 1)})
-        for i, y in enumerate(edges):
-            outer = i in (0, len(edges) - 1)
-            ax.plot([x0, x1], [y, y], color="white" if not outer else "#9a9a9a",
-                    linestyle="-" if outer else (0, (6, 6)), linewidth=1.0, zorder=1)
+    # Road and lanes: each lane a band of its width along its centreline (any shape: curves,
+    # junctions), the edges' lanes with their borders, the junctions' internal lanes plain.
+    for lane in meta.get("lanes", []):
+        band = lane_band(lane["points"], lane["width"])
+        if band is None:
+            continue
+        ax.add_patch(Polygon(band, closed=True, facecolor="#e6e6e6", edgecolor="none", zorder=0))
+    for lane in meta.get("lanes", []):
+        if lane.get("internal"):
+            continue
+        for side in (-1, 1):
+            border = offset_line(lane["points"], side * 0.5 * lane["width"])
+            if border is not None:
+                ax.plot(border[:, 0], border[:, 1], color="white", linestyle=(0, (6, 6)),
+                        linewidth=1.0, zorder=1)
 
     # Buildings.
     for b in buildings:

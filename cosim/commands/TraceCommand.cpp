@@ -18,6 +18,7 @@
 #include "cosim/records/CsvFields.h"
 #include "cosim/records/RunDirectory.h"
 #include "cosim/records/TracePlot.h"
+#include "cosim/sumo/NetFile.h"
 
 namespace canyon::cosim {
 namespace {
@@ -133,6 +134,8 @@ void runTrace(const CosimConfig& config, const std::string& effective_ini,
     input.layout = config.ego_arrays;
     input.ego_length_m = config.ego.length_m;
     input.ego_width_m = config.ego.width_m;
+    if (!config.scenario.net_file.empty())
+      input.lanes = readNetLaneShapes(config.scenario.net_file);
     std::ostringstream title;
     title << "ego at (" << request.x_m << ", " << request.y_m << ") m, heading "
           << radToDeg(request.heading_rad) << " deg, order <= " << options.max_order

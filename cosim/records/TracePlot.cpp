@@ -133,10 +133,16 @@ bool writeSideFiles(const TracePlotInput& in, const fs::path& dir, std::string* 
         << "}";
     }
     f << "\n  ],\n  \"lanes\": [";
-    for (std::size_t i = 0; i < in.lane_centers_y_m.size(); ++i)
-      f << (i ? ", " : "") << "{\"y\": " << in.lane_centers_y_m[i]
-        << ", \"width\": " << in.lane_width_m << "}";
-    f << "],\n  \"road_x\": [" << in.road_x_min_m << ", " << in.road_x_max_m << "]\n}\n";
+    for (std::size_t i = 0; i < in.lanes.size(); ++i) {
+      const NetLaneShape& lane = in.lanes[i];
+      f << (i ? ",\n    " : "\n    ") << "{\"id\": " << jsonString(lane.id)
+        << ", \"width\": " << lane.width_m
+        << ", \"internal\": " << (lane.internal ? "true" : "false") << ", \"points\": [";
+      for (std::size_t k = 0; k < lane.shape_m.size(); ++k)
+        f << (k ? ", " : "") << "[" << lane.shape_m[k].x() << ", " << lane.shape_m[k].y() << "]";
+      f << "]}";
+    }
+    f << "\n  ]\n}\n";
     if (!f) return (*error = "cannot write " + (dir / "meta.json").string(), false);
   }
   return true;

@@ -4,6 +4,7 @@
 
 #include <vector>
 #include "cosim/records/OutputCommit.h"
+#include "cosim/sumo/NetFile.h"
 
 #include "channel/Path.h"
 #include "channel/TrafficSnapshot.h"
@@ -25,10 +26,9 @@ struct TracePlotInput {
   radio::BsArray bs;
   radio::EgoArrayLayout layout;
   double tx_power_dbm = 45.0;  ///< for the paths' power in dBm (the colour scale)
-  std::vector<double> lane_centers_y_m{-12.25, -8.75, -5.25, -1.75};
-  double lane_width_m = 3.5;
-  double road_x_min_m = -13.0;
-  double road_x_max_m = 231.0;
+  /// The road: every lane's centreline and width, from the scenario's net (readNetLaneShapes);
+  /// empty: no road is drawn.
+  std::vector<NetLaneShape> lanes;
   double ego_length_m = 5.0;
   double ego_width_m = 2.0;
   std::string title;

@@ -86,6 +86,34 @@ void readNetBounds(const std::string& net_file, Eigen::Vector2d* min_m, Eigen::V
   *max_m = hi;
 }
 
+std::vector<NetLaneShape> readNetLaneShapes(const std::string& net_file) {
+  tinyxml2::XMLDocument doc;
+  const tinyxml2::XMLElement* net = loadNet(net_file, &doc);
+  std::vector<NetLaneShape> out;
+  for (const tinyxml2::XMLElement* e = net->FirstChildElement("edge"); e;
+       e = e->NextSiblingElement("edge")) {
+    const char* function = e->Attribute("function");
+    const bool internal = function && std::string(function) == "internal";
+    for (const tinyxml2::XMLElement* l = e->FirstChildElement("lane"); l;
+         l = l->NextSiblingElement("lane")) {
+      NetLaneShape lane;
+      lane.id = l->Attribute("id") ? l->Attribute("id") : "?";
+      lane.internal = internal;
+      l->QueryDoubleAttribute("width", &lane.width_m);
+      std::istringstream shape(l->Attribute("shape") ? l->Attribute("shape") : "");
+      for (std::string point; shape >> point;) {
+        double x = 0, y = 0;
+        if (std::sscanf(point.c_str(), "%lf,%lf", &x, &y) != 2)
+          throw ConfigError(net_file + ": lane '" + lane.id + "': malformed shape point '" + point +
+                            "'");
+        lane.shape_m.emplace_back(x, y);
+      }
+      if (lane.shape_m.size() >= 2) out.push_back(std::move(lane));
+    }
+  }
+  return out;
+}
+
 NetLane readNetLane(const std::string& net_file, const std::string& edge, int lane) {
   std::vector<NetLane> lanes = readNetLanes(net_file, edge);
   if (lane < 0 || lane >= static_cast<int>(lanes.size()))

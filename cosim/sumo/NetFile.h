@@ -25,6 +25,19 @@ std::vector<NetLane> readNetLanes(const std::string& net_file, const std::string
 /// when it cannot be read or has no lane.
 void readNetBounds(const std::string& net_file, Eigen::Vector2d* min_m, Eigen::Vector2d* max_m);
 
+/// A lane of the network as drawn: centreline and width (SUMO's default 3.2 m when the net
+/// gives none), internal junction lanes flagged.
+struct NetLaneShape {
+  std::string id;
+  std::vector<Eigen::Vector2d> shape_m;
+  double width_m = 3.2;
+  bool internal = false;
+};
+
+/// Every lane of every edge of `net_file`, internal junction lanes included. ConfigError naming
+/// the file and the lane when it cannot be read or a shape is malformed.
+std::vector<NetLaneShape> readNetLaneShapes(const std::string& net_file);
+
 /// Lane `lane` of that edge; ConfigError naming ego.lane and the allowed range if absent.
 NetLane readNetLane(const std::string& net_file, const std::string& edge, int lane);
 

@@ -3,7 +3,8 @@
 #   scenarios/crossroads/make_net.sh
 # The junction's internal lanes get 20 points (smooth turns for the driver model); no U-turns;
 # the coordinates stay those of the .nod/.edg files (the junction at the origin).
-# Only the net so far: the buildings, the BS, the traffic and default.ini are issue 27 item 4.
+# The buildings (crossroads.poly.xml), the BS and the ego's route (default.ini) and the traffic
+# for sumo-gui (crossroads.rou.xml, crossroads.sumocfg) are written by hand beside it.
 set -euo pipefail
 cd "$(dirname "$0")"
 netconvert --xml-validation never --no-turnarounds true --junctions.internal-link-detail 20 \

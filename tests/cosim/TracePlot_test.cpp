@@ -1,6 +1,7 @@
 // The trace plot helper: runs scripts/plot_trace.py on a traced canyon step (skipped when this
 // machine has no python3 with matplotlib and h5py), and reports missing tools clearly.
 #include "cosim/records/TracePlot.h"
+#include "cosim/sumo/NetFile.h"
 
 #include <cstdlib>
 #include <filesystem>
@@ -45,6 +46,8 @@ struct Fixture {
     in.snapshot = &snap;
     in.paths = &paths;
     in.title = "test";
+    in.lanes = cosim::readNetLaneShapes(std::string(CANYON_SOURCE_DIR) +
+                                        "/scenarios/crossroads/crossroads.net.xml");
     return in;
   }
 };
