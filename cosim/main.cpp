@@ -180,10 +180,9 @@ int datasetCmd(int argc, char** argv) {
       "covers, 67.2 m for the default scenario; allowed down to the lane's start + 5 m)")(
       "start-x-max", po::value<double>(&r.start_x_max_m),
       "highest start [m], as --start-x-min (default: the highest start whose whole run the BS "
-      "sector "
-      "covers, 131.2 m; allowed up to where the run still ends 5 m before the lane's end)")(
-      "lanes", po::value<std::string>(&r.lanes),
-      "ego lanes L1,L2,... to draw from, one per trajectory (default: ego.lane)")(
+      "sector covers, 131.2 m; allowed up to where the run still ends 5 m before the lane's "
+      "end)")("lanes", po::value<std::string>(&r.lanes),
+              "ego lanes L1,L2,... to draw from, one per trajectory (default: ego.lane)")(
       "speeds", po::value<std::string>(&r.speeds_kmh),
       "ego desired speeds [km/h] V1,V2,... to draw from (default: ego.speed_kmh)");
   if (!parse(argc, argv, desc, "dataset",

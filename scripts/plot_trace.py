@@ -104,7 +104,6 @@ def box_corners(x, y, heading_deg, length, width):
     return out
 
 
-
 def offset_line(points, d):
     """The polyline `points` moved sideways by d (left of the direction of travel > 0), with
     the normals averaged at the vertices; None for fewer than two distinct points."""
@@ -126,14 +125,6 @@ def offset_line(points, d):
     normal /= np.linalg.norm(normal, axis=1)[:, None]
     return p + d * normal
 
-
-def lane_band(points, width):
-    """The lane's area: its left border, then its right border backwards."""
-    left = offset_line(points, 0.5 * width)
-    right = offset_line(points, -0.5 * width)
-    if left is None or right is None:
-        return None
-    return np.vstack([left, right[::-1]])
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
@@ -162,16 +153,14 @@ def main(argv=None):
     # Road and lanes: each lane a band of its width along its centreline (any shape: curves,
     # junctions), the edges' lanes with their borders, the junctions' internal lanes plain.
     for lane in meta.get("lanes", []):
-        band = lane_band(lane["points"], lane["width"])
-        if band is None:
+        left = offset_line(lane["points"], 0.5 * lane["width"])
+        right = offset_line(lane["points"], -0.5 * lane["width"])
+        if left is None or right is None:
             continue
-        ax.add_patch(Polygon(band, closed=True, facecolor="#e6e6e6", edgecolor="none", zorder=0))
-    for lane in meta.get("lanes", []):
-        if lane.get("internal"):
-            continue
-        for side in (-1, 1):
-            border = offset_line(lane["points"], side * 0.5 * lane["width"])
-            if border is not None:
+        ax.add_patch(Polygon(np.vstack([left, right[::-1]]), closed=True, facecolor="#e6e6e6",
+                             edgecolor="none", zorder=0))
+        if not lane.get("internal"):
+            for border in (left, right):
                 ax.plot(border[:, 0], border[:, 1], color="white", linestyle=(0, (6, 6)),
                         linewidth=1.0, zorder=1)
 

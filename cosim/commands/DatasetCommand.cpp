@@ -1,7 +1,5 @@
 #include "cosim/commands/DatasetCommand.h"
 
-#include "cosim/config/EgoRoute.h"
-
 #include <unistd.h>
 
 #include <algorithm>

@@ -23,6 +23,27 @@ const tinyxml2::XMLElement* loadNet(const std::string& net_file, tinyxml2::XMLDo
   return net;
 }
 
+// A lane's shape attribute "x,y x,y ..." (x,y,z accepted, z ignored); a ConfigError names
+// `where` and the malformed point.
+std::vector<Eigen::Vector2d> parsePoints(const char* text, const std::string& where) {
+  std::vector<Eigen::Vector2d> out;
+  std::istringstream shape(text ? text : "");
+  for (std::string point; shape >> point;) {
+    double x = 0, y = 0;
+    if (std::sscanf(point.c_str(), "%lf,%lf", &x, &y) != 2)
+      throw ConfigError(where + ": malformed shape point '" + point + "'");
+    out.emplace_back(x, y);
+  }
+  return out;
+}
+
+// parsePoints, with at least two points (a lane the ego can drive).
+std::vector<Eigen::Vector2d> parseLaneShape(const char* text, const std::string& where) {
+  std::vector<Eigen::Vector2d> out = parsePoints(text, where);
+  if (out.size() < 2) throw ConfigError(where + " has no shape");
+  return out;
+}
+
 }  // namespace
 
 std::vector<NetLane> readNetLanes(const std::string& net_file, const std::string& edge) {
@@ -37,16 +58,9 @@ std::vector<NetLane> readNetLanes(const std::string& net_file, const std::string
       NetLane out;
       out.index = l->IntAttribute("index", -1);
       out.speed_mps = l->DoubleAttribute("speed", 0.0);
-      const std::string where =
-          net_file + ": lane " + std::to_string(out.index) + " of edge '" + edge + "'";
-      std::istringstream shape(l->Attribute("shape") ? l->Attribute("shape") : "");
-      for (std::string point; shape >> point;) {
-        double x = 0, y = 0;
-        if (std::sscanf(point.c_str(), "%lf,%lf", &x, &y) != 2)
-          throw ConfigError(where + ": malformed shape point '" + point + "'");
-        out.shape_m.emplace_back(x, y);
-      }
-      if (out.shape_m.size() < 2) throw ConfigError(where + " has no shape");
+      out.shape_m =
+          parseLaneShape(l->Attribute("shape"), net_file + ": lane " + std::to_string(out.index) +
+                                                    " of edge '" + edge + "'");
       lanes.push_back(std::move(out));
     }
     std::sort(lanes.begin(), lanes.end(),
@@ -69,15 +83,11 @@ void readNetBounds(const std::string& net_file, Eigen::Vector2d* min_m, Eigen::V
        e = e->NextSiblingElement("edge"))
     for (const tinyxml2::XMLElement* l = e->FirstChildElement("lane"); l;
          l = l->NextSiblingElement("lane")) {
-      std::istringstream shape(l->Attribute("shape") ? l->Attribute("shape") : "");
-      for (std::string point; shape >> point;) {
-        double x = 0, y = 0;
-        if (std::sscanf(point.c_str(), "%lf,%lf", &x, &y) != 2)
-          throw ConfigError(net_file + ": lane '" +
-                            std::string(l->Attribute("id") ? l->Attribute("id") : "?") +
-                            "': malformed shape point '" + point + "'");
-        lo = lo.cwiseMin(Eigen::Vector2d(x, y));
-        hi = hi.cwiseMax(Eigen::Vector2d(x, y));
+      const std::string id = l->Attribute("id") ? l->Attribute("id") : "?";
+      for (const Eigen::Vector2d& p :
+           parsePoints(l->Attribute("shape"), net_file + ": lane '" + id + "'")) {
+        lo = lo.cwiseMin(p);
+        hi = hi.cwiseMax(p);
       }
     }
   if (!(lo.array() <= hi.array()).all())
@@ -92,22 +102,14 @@ std::vector<NetLaneShape> readNetLaneShapes(const std::string& net_file) {
   std::vector<NetLaneShape> out;
   for (const tinyxml2::XMLElement* e = net->FirstChildElement("edge"); e;
        e = e->NextSiblingElement("edge")) {
-    const char* function = e->Attribute("function");
-    const bool internal = function && std::string(function) == "internal";
+    const bool internal = e->Attribute("function", "internal");
     for (const tinyxml2::XMLElement* l = e->FirstChildElement("lane"); l;
          l = l->NextSiblingElement("lane")) {
       NetLaneShape lane;
       lane.id = l->Attribute("id") ? l->Attribute("id") : "?";
       lane.internal = internal;
       l->QueryDoubleAttribute("width", &lane.width_m);
-      std::istringstream shape(l->Attribute("shape") ? l->Attribute("shape") : "");
-      for (std::string point; shape >> point;) {
-        double x = 0, y = 0;
-        if (std::sscanf(point.c_str(), "%lf,%lf", &x, &y) != 2)
-          throw ConfigError(net_file + ": lane '" + lane.id + "': malformed shape point '" + point +
-                            "'");
-        lane.shape_m.emplace_back(x, y);
-      }
+      lane.shape_m = parsePoints(l->Attribute("shape"), net_file + ": lane '" + lane.id + "'");
       if (lane.shape_m.size() >= 2) out.push_back(std::move(lane));
     }
   }
@@ -124,19 +126,6 @@ NetLane readNetLane(const std::string& net_file, const std::string& edge, int la
 }
 
 namespace {
-
-std::vector<Eigen::Vector2d> parseShape(const char* text, const std::string& where) {
-  std::vector<Eigen::Vector2d> out;
-  std::istringstream shape(text ? text : "");
-  for (std::string point; shape >> point;) {
-    double x = 0, y = 0;
-    if (std::sscanf(point.c_str(), "%lf,%lf", &x, &y) != 2)
-      throw ConfigError(where + ": malformed shape point '" + point + "'");
-    out.emplace_back(x, y);
-  }
-  if (out.size() < 2) throw ConfigError(where + " has no shape");
-  return out;
-}
 
 struct Connection {
   std::string from, to, via;
@@ -200,7 +189,7 @@ RouteLane readRouteLane(const std::string& net_file, const std::vector<std::stri
   auto append = [&](const std::string& lane_id) {
     const Lane& lane = lanes.at(lane_id);
     const std::vector<Eigen::Vector2d> shape =
-        parseShape(lane.shape, net_file + ": lane '" + lane_id + "'");
+        parseLaneShape(lane.shape, net_file + ": lane '" + lane_id + "'");
     RouteLanePiece piece{lane_id, lane.edge, lane.index, lane.internal, lane.speed_mps, 0.0, 0.0};
     piece.s_begin_m = out.pieces.empty() ? 0.0 : out.pieces.back().s_end_m;
     double s = piece.s_begin_m;

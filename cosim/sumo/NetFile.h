@@ -41,10 +41,6 @@ std::vector<NetLaneShape> readNetLaneShapes(const std::string& net_file);
 /// Lane `lane` of that edge; ConfigError naming ego.lane and the allowed range if absent.
 NetLane readNetLane(const std::string& net_file, const std::string& edge, int lane);
 
-}  // namespace canyon::cosim
-
-namespace canyon::cosim {
-
 /// One piece of a route's lane: the lane of a route edge, or a junction's internal lane
 /// (`:junction_...`) joining two of them. [s_begin_m, s_end_m] is its arc length along the
 /// joined polyline.
