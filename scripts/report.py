@@ -615,15 +615,22 @@ def main():
         md.append(f"\n## Per value of `{key}`\n\n")
         md.append("Percentiles of the errors pooled over the steps of all finished jobs with "
                   "this value (p50 / p80 / p95).\n\n")
+        # Pooling needs per-step errors: an estimator whose records hold only its summary (the
+        # EKF's heading, the road direction) is left out here; its per-job figures are above.
+        pooled_orient = [e for e in orient if any(stats[v].get("orientation." + e) for v in values)]
+        summary_only = [e for e in orient if e not in pooled_orient]
+        if summary_only:
+            md.append("Heading estimators without per-step records (per-job figures in the table "
+                      "above): " + ", ".join(summary_only) + ".\n\n")
         header = [f"`{key}`", "jobs"] + [f"{e} [m]" for e in estimators]
-        header += [f"{e} [deg]" for e in orient]
+        header += [f"{e} [deg]" for e in pooled_orient]
         rows = []
         for v in values:
             row = [fmt_value(v), stats[v]["jobs"]]
             for e in estimators:
                 p = stats[v].get(e)
                 row.append(f"{fmt(p['p50'])} / {fmt(p['p80'])} / {fmt(p['p95'])}" if p else "-")
-            for e in orient:
+            for e in pooled_orient:
                 p = stats[v].get("orientation." + e)
                 row.append(f"{fmt(p['p50'])} / {fmt(p['p80'])} / {fmt(p['p95'])}" if p else "-")
             rows.append(row)

@@ -105,6 +105,20 @@ std::string numberCell(const ordered_json* v) {
   return v && v->is_number() ? formatNumber(v->get<double>()) : "";
 }
 
+/// A text of a summary as a sweep.csv cell (quoted when needed); "" when absent or not text.
+std::string textCell(const ordered_json* v) {
+  return v && v->is_string() ? csvCell(v->get<std::string>()) : "";
+}
+
+/// The code that made each job (summary.json "provenance"): a sweep whose jobs were run by
+/// different builds shows it row by row.
+const std::vector<std::string>& provenanceColumns() {
+  static const std::vector<std::string> columns = {
+      "provenance.git_describe", "provenance.source_dirty", "provenance.build_type",
+      "provenance.instruction_set"};
+  return columns;
+}
+
 }  // namespace
 
 MergeResult mergeSweep(const fs::path& dir_in, bool quiet) {
@@ -262,6 +276,7 @@ MergeResult mergeSweep(const fs::path& dir_in, bool quiet) {
   for (const std::string& c : config_columns) csv << ',' << c;
   csv << ",end,steps,ego_speed_mean_kmh";
   for (const std::string& c : metric_columns) csv << ',' << c;
+  for (const std::string& c : provenanceColumns()) csv << ',' << c;
   csv << ",message\n";
 
   ordered_json sweep;
@@ -283,6 +298,7 @@ MergeResult mergeSweep(const fs::path& dir_in, bool quiet) {
     csv << ',' << memberText(r.summary, "end") << ',' << numberCell(member(r.summary, "steps"))
         << ',' << (std::isfinite(r.speed_kmh) ? formatNumber(r.speed_kmh) : "");
     for (const std::string& c : metric_columns) csv << ',' << numberCell(atPath(r.summary, c));
+    for (const std::string& c : provenanceColumns()) csv << ',' << textCell(atPath(r.summary, c));
     csv << ',' << csvCell(r.message) << '\n';
 
     ordered_json j;

@@ -8,6 +8,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cctype>
 #include <chrono>
 #include <cstdlib>
@@ -18,6 +19,7 @@
 #include <thread>
 #include <vector>
 
+#include "cosim/records/CsvFields.h"
 #include "cosim/records/OrderedJsonFile.h"
 #include "tests/cosim/JsonSchemaCheck.h"
 #include "tests/cosim/ScratchDirTest.h"
@@ -156,9 +158,23 @@ TEST_F(SweepTest, LocalSweepAndJobListGiveIdenticalRecordsMergeAndReport) {
        {"position_error_m.fused.p50", "orientation_error_deg.fused.p50", "crlb.position_m.p50",
         "crlb.heading_deg.p95", "efficiency.fused.position", "efficiency.fused.heading"})
     EXPECT_NE(header.find(std::string(",") + c + ","), std::string::npos) << c;
+  // The code that made each job, from its summary.
+  const std::vector<std::string> columns = splitCsvFields(header);
+  const int describe_column = csvColumn(columns, "provenance.git_describe");
+  const int isa_column = csvColumn(columns, "provenance.instruction_set");
+  ASSERT_GE(describe_column, 0) << header;
+  ASSERT_GE(isa_column, 0) << header;
   int rows = 0;
   while (std::getline(csv, line)) {
     EXPECT_EQ(line.rfind(kIds[rows] + ",done,", 0), 0u) << line;
+    const std::vector<std::string> cells = splitCsvFields(line);
+    ASSERT_GT(cells.size(), static_cast<std::size_t>(std::max(describe_column, isa_column)))
+        << line;
+    const ordered_json job_summary = readJsonFile(cluster / "jobs" / kIds[rows] / "summary.json");
+    EXPECT_EQ(cells[static_cast<std::size_t>(describe_column)],
+              job_summary.value("/provenance/git_describe"_json_pointer, std::string("?")));
+    EXPECT_EQ(cells[static_cast<std::size_t>(isa_column)],
+              job_summary.value("/provenance/instruction_set"_json_pointer, std::string("?")));
     ++rows;
   }
   EXPECT_EQ(rows, 4);
@@ -182,6 +198,13 @@ TEST_F(SweepTest, LocalSweepAndJobListGiveIdenticalRecordsMergeAndReport) {
   const std::string md = readFile(local / "report.md");
   EXPECT_NE(md.find("d50_s2"), std::string::npos);
   EXPECT_NE(md.find("traffic.density_veh_per_km_per_lane"), std::string::npos);
+  // The per-value tables pool per-step errors: every column they list has them (no empty "-"
+  // cells for an estimator that every job ran).
+  const std::size_t per_value = md.find("## Per value of");
+  ASSERT_NE(per_value, std::string::npos) << md;
+  const std::string tables = md.substr(per_value, md.find("## Plots") - per_value);
+  EXPECT_EQ(tables.find("| - |"), std::string::npos) << tables;
+  EXPECT_NE(tables.find("fused [deg]"), std::string::npos) << tables;
   int pngs = 0;
   for (const auto& e : fs::directory_iterator(local / "report"))
     if (e.path().extension() == ".png" && fs::file_size(e.path()) > 1000) ++pngs;
