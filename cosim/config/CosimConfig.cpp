@@ -339,6 +339,11 @@ ConfigSchema makeConfigSchema(CosimConfig* c) {
             "VP-ChAT model file (cosim train vp); empty: no position correction net");
   s.addBool("tracker.back_lobe_resolution", &c->tracker.back_lobe_resolution,
             "mirror paths an array receives through its back lobe (seen by the opposite array)");
+  s.addInt("tracker.away_search_interval_steps", &c->tracker.away_search_interval_steps,
+           "an array with the BS behind it (by the receiver's pose; no LOS through the body) "
+           "searches at most every this many steps while another array holds the track (1: as "
+           "when facing the BS)",
+           R{1, 100000});
   s.addString("tracker.plausible_region_m", &c->tracker.plausible_region_m,
               "where the vehicle centre can be, the gate of the WLS fix and the fused pose: auto "
               "(the box of the net's lanes and the buildings, plus 10 m; the written config "

@@ -50,6 +50,11 @@ struct TrackerLoopOptions {
   std::string vpchat_model;
   /// Mirror paths received through an array's back lobe (tracker/fmomp/BackLobeResolver.h).
   bool back_lobe_resolution = true;
+  /// While the receiver's own pose puts the BS behind an array (no LOS through the car's body)
+  /// and another array holds the track, that array's searches (probes, births, re-acquisition)
+  /// come at most every this many steps; its tracked paths are still measured every step.
+  /// 1: every array searches as if it faced the BS (tracker/fmomp/ChannelTracker.h).
+  int away_search_interval_steps = 20;
   /// Where the vehicle centre can be (the WLS's and the fused pose's plausibility gate):
   /// "auto", the scenario's net and buildings plus a margin (cosim/config/PlausibleRegion.h), or
   /// "XMIN,YMIN,XMAX,YMAX" in m. loadCosimConfig() resolves "auto" to the numbers.

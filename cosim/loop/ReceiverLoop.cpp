@@ -22,6 +22,7 @@ tracker::ChannelTrackerOptions channelTrackerOptions(const CosimConfig& config) 
                         config.raytrace.ego_pattern != channel::ElementPattern::k3gpp38901OnBody;
   // The BS sector is the scenario's: F-MOMP's acquisition grids and re-acquisition beams.
   o.array.fmomp.sector = config.bs_sector.beamOptions();
+  o.array.away_search_interval_steps = config.tracker.away_search_interval_steps;
   o.num_threads = resolveThreadCount(config.run.threads);
   return o;
 }
@@ -96,6 +97,7 @@ const tracker::ReceiverOutput& ReceiverLoop::step(const radio::Measurements& mea
 
 void ReceiverLoop::trackChannels(const radio::Measurements& measurements) {
   const auto t0 = std::chrono::steady_clock::now();
+  channel_.setPose(last_pose_);
   channel_.step(measurements);
   fmomp_ms_ = tracker::msSince(t0);
 }
@@ -110,7 +112,13 @@ const tracker::ReceiverOutput& ReceiverLoop::locate(double time_s,
   input.channels = tracker::nets::chatStepFromEstimates(estimates, channel_.selectedArray());
   input.orientation = orientation;
   input.odometry = odometry;
-  return pipeline_.step(input);
+  const tracker::ReceiverOutput& out = pipeline_.step(input);
+  // The receiver's own pose for the next step's channel decisions (the fused pose, the best it
+  // has); none while it has no fused estimate.
+  last_pose_.reset();
+  if (out.fused_valid)
+    last_pose_ = tracker::VehiclePoseEstimate{out.fused_m, out.fused_heading_rad};
+  return out;
 }
 
 ReceiverEstimates ReceiverLoop::step(const ReceiverStepInput& input) {

@@ -76,6 +76,8 @@ class ReceiverLoop final : public Receiver {
   tracker::ChannelTracker channel_;
   std::optional<tracker::nets::ChatTracker> chat_;  ///< absent without any model
   tracker::ReceiverPipeline pipeline_;              ///< runs chat_
+  /// The pipeline's last fused pose, for the channel tracker's next step.
+  std::optional<tracker::VehiclePoseEstimate> last_pose_;
   double fmomp_ms_ = 0.0;
   std::array<ReceiverStageTime, 3> stage_times_{
       {{"fmomp", 0.0}, {"localization", 0.0}, {"nets", 0.0}}};

@@ -57,6 +57,9 @@ bool ArrayTrackerOptions::IsValid(std::string* why) const {
                 ">= acquisition_retry_interval_steps");
   if (probe_measurements < 0)
     return fail(why, "probe_measurements", probe_measurements, ">= 0 (0: tracking M)");
+  if (away_search_interval_steps < 1)
+    return fail(why, "away_search_interval_steps", away_search_interval_steps,
+                ">= 1 (1: as when facing the BS)");
   if (!(std::isfinite(window_tolerance_s) && window_tolerance_s >= 0.0))
     return fail(why, "window_tolerance_s", window_tolerance_s, "finite and >= 0 (s)");
   return true;
@@ -89,6 +92,8 @@ void ArrayTracker::reset() {
   idle_steps_ = 0;
   retry_interval_ = 0;
   probe_next_ = false;
+  bs_behind_ = false;
+  last_search_step_ = 0;
   born_step_.fill(0);
   detected_step_.fill(0);
   fade_steps_ = 0;
@@ -115,8 +120,11 @@ const ArrayChannelEstimate& ArrayTracker::step(const radio::ArrayMeasurements& m
   // grid steps). Slots without a detected path keep their last support, except that on birth
   // steps and probe steps one of them (the first; on a probe with every slot detected, the
   // weakest) is filled by the full-dictionary search.
+  const int birth_interval =
+      bs_behind_ ? std::max(options_.birth_interval_steps, options_.away_search_interval_steps)
+                 : options_.birth_interval_steps;
   const bool birth_step = probe || (options_.birth_interval_steps > 0 &&
-                                    steps_since_birth_search_ + 1 >= options_.birth_interval_steps);
+                                    steps_since_birth_search_ + 1 >= birth_interval);
   const FMompGrid& grid = fmomp_.grid();
   const int shift = static_cast<int>(
       std::lround((estimate_.window_start_rx_s - meas.window_start_rx_s) / grid.delayStep_s()));
@@ -159,6 +167,7 @@ const ArrayChannelEstimate& ArrayTracker::step(const radio::ArrayMeasurements& m
     born_step_[i] = new_track ? step_count_ : previous_born[p.slot];
     detected_step_[i] = p.detected ? step_count_ : new_track ? 0 : previous_detected[p.slot];
   }
+  if (acquisition || probe) last_search_step_ = step_count_;
   if (acquisition) {
     ++counters_.acquisitions;
     if (counters_.acquisitions > 1) ++counters_.reacquisitions;
@@ -220,6 +229,9 @@ const ArrayChannelEstimate& ArrayTracker::step(const radio::ArrayMeasurements& m
     has_track_ = false;
     acquire_next_ = true;
     degraded_steps_ = -1;
+    // With the BS behind the array there is no LOS to re-acquire: wait, unmeasured, until the
+    // last search is away_search_interval_steps old.
+    if (bs_behind_ && idle_steps_ == 0) idle_steps_ = awaySearchWait();
   } else if (degraded_steps_ >= 0) {
     has_track_ = true;
     retry_interval_ = 0;
@@ -236,7 +248,7 @@ const ArrayChannelEstimate& ArrayTracker::step(const radio::ArrayMeasurements& m
       degraded_steps_ = -1;
       reference_power_ = strongest;
     } else {
-      probe_next_ = degraded_steps_ >= next_probe_step_;
+      probe_next_ = degraded_steps_ >= next_probe_step_ && (!bs_behind_ || awaySearchWait() == 0);
       if (probe_next_) {
         next_probe_step_ += probe_interval_;
         probe_interval_ =
@@ -258,7 +270,10 @@ const ArrayChannelEstimate& ArrayTracker::step(const radio::ArrayMeasurements& m
       probe_interval_ =
           std::min(2 * next_probe_step_, options_.degraded_reacquire_max_interval_steps);
       onset_step_ = step_count_;
-      acquire_next_ = power_lost;
+      // With the BS behind the array the lost power was not a LOS to find again: the weaker
+      // paths left keep being tracked, and the probes (away_search_interval_steps apart) look
+      // for more.
+      acquire_next_ = power_lost && !bs_behind_;
     } else {
       reference_power_ = has_reference_ ? (1.0 - w) * reference_power_ + w * strongest : strongest;
       has_reference_ = true;
@@ -266,6 +281,11 @@ const ArrayChannelEstimate& ArrayTracker::step(const radio::ArrayMeasurements& m
   }
   planNext(radio_.sample_period_s);
   return estimate_;
+}
+
+int ArrayTracker::awaySearchWait() const {
+  const std::int64_t since = step_count_ - last_search_step_;
+  return static_cast<int>(std::max<std::int64_t>(0, options_.away_search_interval_steps - since));
 }
 
 void ArrayTracker::planNext(double sample_period_s) {

@@ -69,6 +69,12 @@ struct ArrayTrackerOptions {
   /// >= 1 each, max >= interval.
   int acquisition_retry_interval_steps = 10;
   int acquisition_retry_max_steps = 80;
+  /// While the BS is behind the array (setBsBehind: the receiver's own pose puts it outside the
+  /// array's half-space, where the car's body blocks the LOS) the array has no LOS to look for:
+  /// probes, path births and the acquisition after a lost track come at most every this many
+  /// measured steps (the lost track waits that many steps unmeasured), while its tracked paths
+  /// are still measured every step. >= 1 (1: as when facing the BS).
+  int away_search_interval_steps = 20;
   /// The window follows the earliest detected path: it moves (whole samples,
   /// ReceiveWindow::following) when that path's delay in the window leaves
   /// [guard - tolerance, guard + T_s + tolerance], guard = RadioOptions::timing_guard_s; s, >= 0.
@@ -112,6 +118,12 @@ class ArrayTracker {
   /// True while waiting to retry a failed acquisition (the next plan is empty).
   bool idle() const { return idle_steps_ > 0; }
   const ArrayTrackerCounters& counters() const { return counters_; }
+  /// True while the array holds a healthy track (tracking, not acquiring, degraded or idle).
+  bool holdsTrack() const { return has_track_ && !acquire_next_ && !degraded() && !idle(); }
+  /// Whether the BS is behind the array for the decisions of the next step() (the receiver's
+  /// own pose, ChannelTracker::setPose); false after reset().
+  void setBsBehind(bool behind) { bs_behind_ = behind; }
+  bool bsBehind() const { return bs_behind_; }
   /// Forget the track: the next step acquires.
   void reset();
 
@@ -119,6 +131,8 @@ class ArrayTracker {
 
  private:
   void planNext(double sample_period_s);
+  /// Measured steps until the last search is away_search_interval_steps old, >= 0.
+  int awaySearchWait() const;
 
   ArrayTrackerOptions options_;
   radio::RadioOptions radio_;
@@ -142,8 +156,10 @@ class ArrayTracker {
   int idle_steps_ = 0;
   int retry_interval_ = 0;  ///< current acquisition retry interval (backoff)
   bool probe_next_ = false;
-  std::int64_t step_count_ = 0;  ///< measured steps so far
-  std::int64_t onset_step_ = 0;  ///< step of the acquisition after the dominant path's loss
+  bool bs_behind_ = false;
+  std::int64_t last_search_step_ = 0;  ///< measured step of the last acquisition or probe
+  std::int64_t step_count_ = 0;        ///< measured steps so far
+  std::int64_t onset_step_ = 0;        ///< step of the acquisition after the dominant path's loss
   /// Per row of estimate_: the step its track was born (found by the search).
   std::array<std::int64_t, kMaxFMompPaths> born_step_{};
   /// Per row of estimate_: the last step its track was detected (coasting beams).

@@ -3,6 +3,8 @@
 
 #include <cassert>
 #include <chrono>
+#include <cmath>
+#include <numbers>
 
 #include <omp.h>
 
@@ -16,6 +18,12 @@ bool ChannelTrackerOptions::IsValid(std::string* why) const {
   }
   if (!array.IsValid(&inner)) {
     if (why != nullptr) *why = "ChannelTrackerOptions::array: " + inner;
+    return false;
+  }
+  if (!(away_margin_rad >= 0.0 && away_margin_rad <= std::numbers::pi / 2.0)) {
+    if (why != nullptr)
+      *why = "ChannelTrackerOptions::away_margin_rad = " + std::to_string(away_margin_rad) +
+             " must be in [0, pi/2] (pi/2: off)";
     return false;
   }
   if (num_threads < 0) {
@@ -35,12 +43,33 @@ ChannelTracker::ChannelTracker(const ChannelTrackerOptions& options,
                 ArrayTracker(options.array, radio, bs, layout),
                 ArrayTracker(options.array, radio, bs, layout),
                 ArrayTracker(options.array, radio, bs, layout)},
-      layout_(layout) {
+      layout_(layout),
+      bs_position_world_m_(bs.position_world_m.head<2>()) {
   detail::requireValid(options, "ChannelTracker");
+}
+
+bool ChannelTracker::bsBehindArray(int a, const VehiclePoseEstimate& pose) const {
+  const Eigen::Vector2d array_world_m =
+      layout_.worldPosition(a, pose.position_world_m, pose.heading_rad).head<2>();
+  const Eigen::Vector2d to_bs = bs_position_world_m_ - array_world_m;
+  const double az = std::remainder(
+      std::atan2(to_bs.y(), to_bs.x()) - layout_.worldBoresightAz(a, pose.heading_rad),
+      2.0 * std::numbers::pi);
+  return std::abs(az) > std::numbers::pi / 2.0 + options_.away_margin_rad;
 }
 
 int ChannelTracker::step(const radio::Measurements& measurements) {
   const auto start = std::chrono::steady_clock::now();
+  // Which arrays have the BS behind them (no LOS through the body), decided before the arrays
+  // step so that it does not depend on their order: only while an array facing the BS holds
+  // the track, so that the pose it comes from stays good.
+  std::array<bool, radio::kNumEgoArrays> behind{};
+  bool held = false;
+  for (int a = 0; a < radio::kNumEgoArrays; ++a) {
+    behind[a] = pose_ && bsBehindArray(a, *pose_);
+    held |= !behind[a] && trackers_[a].holdsTrack();
+  }
+  for (int a = 0; a < radio::kNumEgoArrays; ++a) trackers_[a].setBsBehind(held && behind[a]);
   const int threads = options_.num_threads > 0 ? options_.num_threads : omp_get_max_threads();
 #pragma omp parallel for schedule(dynamic, 1) num_threads(threads) if (options_.parallel)
   for (int a = 0; a < radio::kNumEgoArrays; ++a) {
@@ -94,6 +123,7 @@ ArrayTrackerCounters ChannelTracker::counters() const {
 void ChannelTracker::reset() {
   for (ArrayTracker& t : trackers_) t.reset();
   for (ArrayChannelEstimate& e : resolved_) e = ArrayChannelEstimate{};
+  pose_.reset();
   back_lobe_paths_ = 0;
   selected_array_ = -1;
 }

@@ -1,7 +1,11 @@
 #pragma once
 
 #include <array>
+#include <numbers>
+#include <optional>
 #include <string>
+
+#include <Eigen/Core>
 
 #include "channel/radio/ArrayLayout.h"
 #include "channel/radio/BeamPlan.h"
@@ -23,10 +27,21 @@ struct ChannelTrackerOptions {
   ArrayTrackerOptions array;
   /// Mirroring of paths received through an array's back lobe (BackLobeResolver.h).
   BackLobeOptions back_lobe;
+  /// The BS counts as behind an array (ArrayTracker::setBsBehind, its searches spaced by
+  /// ArrayTrackerOptions::away_search_interval_steps) when the receiver's pose (setPose) puts
+  /// its azimuth more than 90 deg + this from the array's boresight, and another array facing
+  /// the BS holds a healthy track. rad, in [0, pi/2]; pi/2 turns it off.
+  double away_margin_rad = 5.0 * std::numbers::pi / 180.0;
   bool parallel = true;  ///< OpenMP across the four arrays
   int num_threads = 0;   ///< threads when parallel, >= 0 (0: the OpenMP default)
 
   bool IsValid(std::string* why) const;
+};
+
+/// The receiver's own estimate of the vehicle's pose (not the truth), world frame.
+struct VehiclePoseEstimate {
+  Eigen::Vector2d position_world_m = Eigen::Vector2d::Zero();
+  double heading_rad = 0.0;
 };
 
 class ChannelTracker {
@@ -39,6 +54,11 @@ class ChannelTracker {
   /// nextReceiveWindows() of the previous step). Returns the selected array (-1: none has a
   /// detected path).
   int step(const radio::Measurements& measurements);
+  /// The receiver's last pose estimate, for the next step()'s decisions (which arrays have the
+  /// BS behind them); nullopt (also after reset()): none, every array searches as usual.
+  void setPose(const std::optional<VehiclePoseEstimate>& pose) { pose_ = pose; }
+  /// Whether the BS is behind the array, by the pose set before the last step().
+  bool bsBehind(int array) const { return trackers_[array].bsBehind(); }
 
   /// The array's estimate with back-lobe images mirrored (tracker(array).estimate() is F-MOMP's
   /// raw output).
@@ -60,7 +80,12 @@ class ChannelTracker {
   ChannelTrackerOptions options_;
   std::array<ArrayTracker, radio::kNumEgoArrays> trackers_;
   std::array<ArrayChannelEstimate, radio::kNumEgoArrays> resolved_;
+  /// The BS's azimuth from array `a` beyond 90 deg + away_margin_rad of its boresight at `pose`.
+  bool bsBehindArray(int a, const VehiclePoseEstimate& pose) const;
+
   radio::EgoArrayLayout layout_;
+  Eigen::Vector2d bs_position_world_m_;
+  std::optional<VehiclePoseEstimate> pose_;
   int back_lobe_paths_ = 0;
   int selected_array_ = -1;
   double last_step_ms_ = 0.0;

@@ -52,7 +52,9 @@ struct TrajectoryRun {
   std::vector<std::array<bool, radio::kNumEgoArrays>> los_tracked;  ///< per step and array
   std::vector<std::array<bool, radio::kNumEgoArrays>> los_visible;
   std::vector<int> selected;
-  std::vector<std::array<bool, radio::kNumEgoArrays>> probing;  ///< next step is a probe
+  std::vector<std::array<bool, radio::kNumEgoArrays>> probing;    ///< next step is a probe
+  std::vector<std::array<bool, radio::kNumEgoArrays>> searching;  ///< next: probe or acquisition
+  std::vector<std::array<bool, radio::kNumEgoArrays>> bs_behind;  ///< as decided at the step
   std::vector<ZMatrix> z_right;
   ArrayTrackerCounters counters;
   ChannelErrorAccumulator errors;  ///< detected paths of the selected array vs its true paths
@@ -60,10 +62,16 @@ struct TrajectoryRun {
   double mean_step_ms = 0.0;
 };
 
-/// Drives a ChannelTracker along x = x0 + v t, y = -1.75 m, heading 0, with the LOS removed
-/// on steps [block_begin, block_end).
+/// Drives a ChannelTracker along x = x0 + v t, y = -1.75 m, heading 0, with the LOS of the
+/// arrays in `blocked_arrays` removed on steps [block_begin, block_end). With `pose_known` the
+/// tracker is told the pose before each step (the true one: a perfect receiver estimate).
 TrajectoryRun drive(int num_steps, int block_begin, int block_end, bool parallel, int threads,
-                    const ArrayTrackerOptions& array_options = {}) {
+                    const ArrayTrackerOptions& array_options = {},
+                    std::array<bool, radio::kNumEgoArrays> blocked_arrays = {true, true, true,
+                                                                             true},
+                    bool pose_known = false,
+                    const std::vector<test::ReflectingPlane>& planes = test::groundAndWall(),
+                    bool block_strongest = false) {
   const radio::RadioOptions radio;
   const radio::BsArray bs;
   const radio::EgoArrayLayout layout;
@@ -81,30 +89,46 @@ TrajectoryRun drive(int num_steps, int block_begin, int block_end, bool parallel
   for (int s = 0; s < num_steps; ++s) {
     const double t = s * dt;
     const Eigen::Vector2d centre(80.0 + speed * t, -1.75);
-    const bool blocked = s >= block_begin && s < block_end;
+    const bool blocked_now = s >= block_begin && s < block_end;
     channel::PathSet paths;
     std::array<bool, radio::kNumEgoArrays> visible{};
     for (int a = 0; a < radio::kNumEgoArrays; ++a) {
-      paths[a] = test::posePaths(bs, layout, a, centre, 0.0, radio.wavelength_m(), !blocked);
+      const bool blocked = blocked_now && blocked_arrays[a];
+      paths[a] = test::posePaths(bs, layout, a, centre, 0.0, radio.wavelength_m(),
+                                 !blocked || block_strongest, planes);
+      if (blocked && block_strongest && !paths[a].empty()) {
+        const auto strongest = std::max_element(
+            paths[a].begin(), paths[a].end(),
+            [](const Path& x, const Path& y) { return std::abs(x.gain) < std::abs(y.gain); });
+        paths[a].erase(strongest);
+      }
       const std::vector<Path> with_los =
-          test::posePaths(bs, layout, a, centre, 0.0, radio.wavelength_m(), true);
+          test::posePaths(bs, layout, a, centre, 0.0, radio.wavelength_m(), true, planes);
       visible[a] = !with_los.empty() && with_los.front().order == 0;
     }
     radio::Measurements meas;
     EXPECT_TRUE(synth.synthesize(paths, tracker.nextBeamPlans(), tracker.nextReceiveWindows(),
                                  {s, t, 0.0}, &meas));
+    if (pose_known) tracker.setPose(VehiclePoseEstimate{centre, 0.0});
     run.selected.push_back(tracker.step(meas));
-    std::array<bool, radio::kNumEgoArrays> probing{};
-    for (int a = 0; a < radio::kNumEgoArrays; ++a) probing[a] = tracker.tracker(a).probing();
+    std::array<bool, radio::kNumEgoArrays> probing{}, searching{}, behind{};
+    for (int a = 0; a < radio::kNumEgoArrays; ++a) {
+      const ArrayTracker& at = tracker.tracker(a);
+      probing[a] = at.probing();
+      searching[a] = !at.idle() && (at.probing() || at.acquiring());
+      behind[a] = tracker.bsBehind(a);
+    }
     run.probing.push_back(probing);
+    run.searching.push_back(searching);
+    run.bs_behind.push_back(behind);
     total_ms += tracker.lastStepTime_ms();
     run.max_step_ms = std::max(run.max_step_ms, tracker.lastStepTime_ms());
     std::array<bool, radio::kNumEgoArrays> tracked{};
     for (int a = 0; a < radio::kNumEgoArrays; ++a) {
       const std::vector<Path> truth =
-          test::posePaths(bs, layout, a, centre, 0.0, radio.wavelength_m(), true);
+          test::posePaths(bs, layout, a, centre, 0.0, radio.wavelength_m(), true, planes);
       tracked[a] =
-          visible[a] && !blocked &&
+          visible[a] && !(blocked_now && blocked_arrays[a]) &&
           matches(tracker.estimate(a), truth.front(), synth.clock().errorAt(t), bs, layout, a, 0.0);
     }
     const int sel = run.selected.back();
@@ -239,6 +263,67 @@ TEST(ChannelTrackerTest, ProbeBackoffProbesLessAndStillRecovers) {
   std::string why;
   EXPECT_FALSE(bad.IsValid(&why));
   EXPECT_NE(why.find("degraded_reacquire_max_interval_steps"), std::string::npos) << why;
+}
+
+// The BS at (120, -21) m, the car at (80 + v t, -1.75) m heading +x: the BS is ahead-right
+// (azimuth -26 deg at the start, -36 deg after 150 steps), in front of the front (boresight 0)
+// and right (-90 deg) arrays and behind the back (180 deg: 154 deg off) and left (90 deg: 116
+// deg off) ones. The left array sees two reflections only (the facade at y = 12 m and, 13 dB
+// weaker, a recessed storey at y = 13 m); from step 20 on it loses the stronger one. Without
+// the pose that is a lost track: an acquisition, then a probe every 5 steps. With the pose it
+// keeps tracking the weaker path and searches at most every away_search_interval_steps, while
+// the front and right arrays track their LOS throughout.
+TEST(ChannelTrackerTest, ArraysWithTheBsBehindThemSearchRarely) {
+  constexpr int kSteps = 150, kBlockBegin = 20;
+  ArrayTrackerOptions options;
+  options.away_search_interval_steps = 40;
+  std::vector<test::ReflectingPlane> planes = test::groundAndWall();
+  planes.push_back({Eigen::Vector3d(0, 13, 0), Eigen::Vector3d(0, -1, 0), 0.11});
+  const std::array<bool, radio::kNumEgoArrays> left = {false, false, false, true};
+  const TrajectoryRun blind =
+      drive(kSteps, kBlockBegin, kSteps, true, 2, options, left, false, planes, true);
+  const TrajectoryRun aware =
+      drive(kSteps, kBlockBegin, kSteps, true, 2, options, left, true, planes, true);
+  for (int s = 1; s < kSteps; ++s) {
+    EXPECT_EQ(blind.bs_behind[s], (std::array<bool, radio::kNumEgoArrays>{})) << s;
+    // Behind by the geometry, once an array facing the BS holds the track.
+    EXPECT_EQ(aware.bs_behind[s],
+              (std::array<bool, radio::kNumEgoArrays>{false, true, false, true}))
+        << s;
+  }
+  int blind_searches = 0, aware_searches = 0, last = -1000, min_gap = 1000;
+  for (int s = kBlockBegin; s < kSteps; ++s) {
+    blind_searches += blind.searching[s][3];
+    if (aware.searching[s][3]) {
+      ++aware_searches;
+      min_gap = std::min(min_gap, s - last);
+      last = s;
+    }
+  }
+  std::printf("left array: %d searches without the pose, %d with it (min gap %d)\n", blind_searches,
+              aware_searches, min_gap);
+  EXPECT_GE(blind_searches, 20);  // an acquisition, then a probe every 5 steps
+  EXPECT_LE(aware_searches, 4);   // at most every 40 steps
+  EXPECT_GE(aware_searches, 1);   // but it still looks
+  if (aware_searches > 1) {
+    EXPECT_GE(min_gap, 40);
+  }
+  EXPECT_LT(aware.counters.reacquisitions, blind.counters.reacquisitions);
+  for (int a : {0, 2}) {
+    for (int s = 5; s < kSteps; ++s) {
+      EXPECT_TRUE(aware.los_tracked[s][a]) << "array " << a << " step " << s;
+      EXPECT_FALSE(aware.searching[s][a] && aware.probing[s][a]) << "array " << a << " step " << s;
+    }
+  }
+  ArrayTrackerOptions bad;
+  bad.away_search_interval_steps = 0;
+  std::string why;
+  EXPECT_FALSE(bad.IsValid(&why));
+  EXPECT_NE(why.find("away_search_interval_steps"), std::string::npos) << why;
+  ChannelTrackerOptions bad_margin;
+  bad_margin.away_margin_rad = -0.1;
+  EXPECT_FALSE(bad_margin.IsValid(&why));
+  EXPECT_NE(why.find("away_margin_rad"), std::string::npos) << why;
 }
 
 TEST(ChannelTrackerTest, ResultsDoNotDependOnTheThreadCount) {
