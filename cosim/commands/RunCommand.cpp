@@ -130,8 +130,9 @@ struct ScenarioRun::Impl {
     recorder.emplace(dir.file(""));
     channel::BuildingsReport scene_report;
     auto tracer = std::make_unique<channel::ImageMethodTracer>(
-        channel::loadScene(config.scenario.buildings_file, {}, &scene_report), config.bs,
-        config.ego_arrays, config.raytrace);
+        channel::loadScene(config.scenario.buildings_file, config.scenario.building_tags,
+                           &scene_report),
+        config.bs, config.ego_arrays, config.raytrace);
     // What the loader assumed (OpenStreetMap footprints without a height, say) is the user's
     // to know; the records are written all the same.
     if (!quiet)

@@ -102,7 +102,8 @@ void runTrace(const CosimConfig& config, const std::string& effective_ini,
   const std::string scene_file =
       request.scene_file.empty() ? config.scenario.buildings_file : request.scene_file;
   channel::BuildingsReport scene_report;
-  channel::Scene scene = channel::loadScene(scene_file, {}, &scene_report);
+  channel::Scene scene =
+      channel::loadScene(scene_file, config.scenario.building_tags, &scene_report);
   for (const std::string& w : scene_report.warnings)
     std::cerr << "cosim trace: " << scene_file << ": " << w << "\n";
   channel::ImageMethodTracer tracer(scene, config.bs, config.ego_arrays, options);

@@ -74,8 +74,9 @@ TraceComparison compareWithAuthors(const CosimConfig& config, const TraceCompare
 
   radio::BsArray bs = config.bs;
   bs.position_world_m = authors.bsPosition();  // as `cosim import`: the export's BS wins
-  channel::ImageMethodTracer tracer(channel::loadScene(config.scenario.buildings_file), bs,
-                                    config.ego_arrays, config.raytrace);
+  channel::ImageMethodTracer tracer(
+      channel::loadScene(config.scenario.buildings_file, config.scenario.building_tags), bs,
+      config.ego_arrays, config.raytrace);
   TraceComparison c;
   channel::PathSet ours;
   for (int k = 0; k < authors.numSnapshots(); k += request.every) {

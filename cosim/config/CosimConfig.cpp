@@ -128,6 +128,13 @@ ConfigSchema makeConfigSchema(CosimConfig* c) {
   s.addStringList("scenario.route", &c->scenario.route,
                   "the ego's (and the traffic's) route edges in order, joined through the "
                   "junctions' internal lanes (empty: scenario.edge_id alone)");
+  s.addDouble("scenario.building_level_height_m", &c->scenario.building_tags.level_height_m,
+              "height of one storey of a building tagged building:levels (OpenStreetMap) [m]",
+              R{1e-3, 10});
+  s.addDouble("scenario.building_default_height_m", &c->scenario.building_tags.default_height_m,
+              "height of a building that no height, building:height or building:levels tag "
+              "gives one [m] (0: none, such a building is an error)",
+              R{0, 1000});
 
   s.addDouble("run.duration_s", &c->run.duration_s, "simulated time after the ego appears [s]",
               R{1e-3, 3600});

@@ -16,7 +16,7 @@ tracker::PlausibleRegion scenarioPlausibleRegion(const ScenarioFiles& files, dou
   if (!files.buildings_file.empty()) {
     std::vector<channel::Building> buildings;
     try {
-      buildings = channel::loadBuildings(files.buildings_file);
+      buildings = channel::loadBuildings(files.buildings_file, files.building_tags);
     } catch (const std::runtime_error& e) {
       throw ConfigError(std::string("scenario.buildings_file: ") + e.what());
     }

@@ -18,6 +18,8 @@ bool ScenarioFiles::IsValid(std::string* why) const {
   if (!buildings_file.empty() && !std::filesystem::is_regular_file(buildings_file))
     return failWith(why, "scenario.buildings_file: no such file: " + buildings_file);
   if (edge_id.empty()) return failWith(why, "scenario.edge_id: required");
+  if (std::string tags_why; !building_tags.IsValid(&tags_why))
+    return failWith(why, "scenario: " + tags_why);
   return true;
 }
 

@@ -5,6 +5,8 @@
 #include <string>
 #include <vector>
 
+#include "channel/raytrace/BuildingTags.h"
+
 // Options of the SUMO side of a run: scenario files, traffic generation, the ego and the backend.
 namespace canyon::cosim {
 
@@ -16,6 +18,10 @@ struct ScenarioFiles {
   /// The edges the ego (and the traffic) drive, in order; empty: {edge_id}. The ego's lane
   /// joins them through the junctions' internal lanes (NetFile.h, readRouteLane).
   std::vector<std::string> route;
+  /// How the buildings' heights are read from OpenStreetMap tags (channel/raytrace/BuildingTags.h):
+  /// the storey height for building:levels, and the height of a footprint that no tag gives one
+  /// (default 0: none, such a footprint is an error).
+  channel::BuildingTagOptions building_tags;
   /// `route`, or {edge_id} when it is empty.
   std::vector<std::string> routeEdges() const {
     return route.empty() ? std::vector<std::string>{edge_id} : route;

@@ -225,8 +225,9 @@ py::dict trace(const std::string& config_file, const py::object& set, double x_m
       throw cosim::ConfigError("order " + std::to_string(order) + ": allowed 0..3");
     config.raytrace.max_order = order;
   }
-  channel::ImageMethodTracer tracer(channel::loadScene(config.scenario.buildings_file), config.bs,
-                                    config.ego_arrays, config.raytrace);
+  channel::ImageMethodTracer tracer(
+      channel::loadScene(config.scenario.buildings_file, config.scenario.building_tags), config.bs,
+      config.ego_arrays, config.raytrace);
   channel::TrafficSnapshot snap;
   snap.ego.center_world_m = Eigen::Vector2d(x_m, y_m);
   snap.ego.heading_rad = heading_rad;
