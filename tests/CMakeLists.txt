@@ -49,6 +49,8 @@ if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
 endif()
 canyon_module_tests(tracker/pipeline canyon_pipeline)
 canyon_module_tests(cosim canyon_cosim)
+# scripts/: the scenario maker osm_scenario.sh (it needs cosim and its config reader).
+canyon_module_tests(scripts canyon_cosim)
 if(TARGET canyon_ns3)  # the ns-3 adapter, when ns-3 is found (CANYON_NS3)
   add_subdirectory(adapters/ns3)
 endif()
