@@ -220,8 +220,15 @@ class Coverage:
         self.max_range_m = max_range_m
         self.boresight = math.radians(az_deg)
         self.footprints = footprints if los_check else []
-        # Footprints with their bounding boxes, for a quick reject.
-        self.boxes = [(bounds_of(ring), ring) for _, ring in self.footprints]
+        # Footprints with their bounding boxes, for a quick reject; only those that come within
+        # the range of the BS can stand between it and a covered point.
+        self.boxes = []
+        for _, ring in self.footprints:
+            x0, y0, x1, y1 = bounds_of(ring)
+            dx = max(x0 - self.x, 0.0, self.x - x1)
+            dy = max(y0 - self.y, 0.0, self.y - y1)
+            if math.hypot(dx, dy) <= max_range_m:
+                self.boxes.append(((x0, y0, x1, y1), ring))
 
     def why_not(self, pt):
         """None when the point is in the sector with line of sight, else the reason."""

@@ -115,10 +115,13 @@ TEST_F(OsmScenario, WritesAScenarioWhoseRouteStaysInTheSector) {
   expectOnly({"town"});
 
   // The buildings, as polyconvert --all-attributes keeps their tags: heights with units and
-  // from storeys (3 m), materials, the grass area and the courtyard dropped.
+  // from storeys (3 m), materials, the one without a height at the ini's stated default (10 m,
+  // concrete), the grass area and the courtyard dropped.
+  const CosimConfig c = loadCosimConfig((out / "default.ini").string(), {});
+  EXPECT_DOUBLE_EQ(c.scenario.building_tags.default_height_m, 10.0);
   channel::BuildingsReport report;
   const std::vector<channel::Building> b =
-      channel::loadBuildings((out / "map.poly.xml").string(), {}, &report);
+      channel::loadBuildings(c.scenario.buildings_file, c.scenario.building_tags, &report);
   std::map<std::string, std::pair<double, channel::MaterialId>> by_id;
   for (const channel::Building& x : b) by_id[x.id] = {x.height_m, x.material};
   using M = channel::MaterialId;
@@ -126,19 +129,24 @@ TEST_F(OsmScenario, WritesAScenarioWhoseRouteStaysInTheSector) {
                                                                 {"101", {18.0, M::kConcrete}},
                                                                 {"102", {20.0, M::kConcrete}},
                                                                 {"103", {30.0, M::kGlass}},
+                                                                {"105", {10.0, M::kConcrete}},
                                                                 {"110", {15.0, M::kGlass}}}));
   EXPECT_EQ(report.skipped,
             (std::vector<std::string>{"104 (type landuse)", "111 (courtyard of 110)"}));
+  ASSERT_EQ(report.warnings.size(), 2u);  // the default height, the courtyard
+  EXPECT_NE(report.warnings[0].find("polygon '105'"), std::string::npos) << report.warnings[0];
 
   // The longest drive in the sector (within 100 m of the BS): east on Main Street and left at
   // the junction into Cross Street (Main Street east of the BS leaves the sector at once, Link
   // Street is 170 m away).
-  const CosimConfig c = loadCosimConfig((out / "default.ini").string(), {});
   EXPECT_NEAR(degrees(c.bs.boresight_az_world_rad), 135.0, 1e-9);
   const std::string net = testing::slurp(out / "map.net.xml");
   std::vector<std::string> ways;
   for (const std::string& e : c.scenario.route) ways.push_back(origIdOf(net, e));
   EXPECT_EQ(ways, (std::vector<std::string>{"1000#0", "1001#1"}));
+  // OSM's traffic signals at that junction became a traffic light; the footway is no car road.
+  EXPECT_NE(net.find("<tlLogic id="), std::string::npos);
+  EXPECT_EQ(edgeWithOrigId(net, "1004"), "(none)");
   const double drive_m = expectDriveInSector(c);
   EXPECT_GT(drive_m, 120.0);
 }
