@@ -153,8 +153,10 @@ install(DIRECTORY scenarios/ DESTINATION ${CANYON_INSTALL_SCENARIODIR})
 install(FILES scripts/report.py scripts/plot_trace.py scripts/plot_loss.py
               scripts/plot_nets_eval.py scripts/plot_position_cdf.py
               scripts/plot_driver_calibration.py scripts/mcrb_budget.py
-              scripts/check_mcrb_columns.py
+              scripts/check_mcrb_columns.py scripts/osm_route.py
         DESTINATION ${CANYON_INSTALL_DATADIR}/scripts)
+# Bring your own map (docs/maps.md): the script runs its route choice osm_route.py beside it.
+install(PROGRAMS scripts/osm_scenario.sh DESTINATION ${CANYON_INSTALL_DATADIR}/scripts)
 install(FILES results/models/vochat.pt results/models/vpchat.pt results/models/README.md
         DESTINATION ${CANYON_INSTALL_DATADIR}/results/models)
 install(FILES results/models-lane3/vochat.pt results/models-lane3/vpchat.pt
