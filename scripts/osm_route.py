@@ -499,7 +499,7 @@ def write_ini(path_out, args, bs, net, cover, route, lane_index, start_s, drive_
     map_name = os.path.abspath(args.map) if args.map else "(not given)"
     text = f"""# A scenario made from an OpenStreetMap file by scripts/osm_scenario.sh:
 #   map: {map_name}
-#   --bs {args.bs}{' --route ' + args.route if args.route else ''}{' --no-los-check' if args.no_los_check else ''} --max-range-m {args.max_range_m:g}
+#   {'--bs-lonlat ' + args.bs_lonlat + ' (--bs ' + args.bs + ')' if args.bs_lonlat else '--bs ' + args.bs}{' --route ' + args.route if args.route else ''}{' --no-los-check' if args.no_los_check else ''} --max-range-m {args.max_range_m:g}
 # map.net.xml (netconvert) and map.poly.xml (polyconvert --all-attributes: every OSM tag kept;
 # cosim's loader reads the heights, storeys and materials, channel/raytrace/BuildingTags.h).
 # The ego drives {drive_m:.1f} m of its route inside the BS's sector ({'chosen: the longest' if not args.route else 'given with --route'}):
@@ -618,6 +618,7 @@ def main():
     ap.add_argument("--no-los-check", action="store_true")
     ap.add_argument("--max-range-m", type=float, default=DEFAULT_MAX_RANGE_M)
     ap.add_argument("--map", default="")
+    ap.add_argument("--bs-lonlat", default="")  # as given, for the ini's comment
     args = ap.parse_args()
     try:
         bs = parse_bs(args.bs)

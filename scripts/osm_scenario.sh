@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Bring your own map: a scenario folder from an OpenStreetMap file (issue 27 item 5).
 #
-#   scripts/osm_scenario.sh MAP.osm OUT_DIR --bs X,Y,Z,AZ_DEG [--route EDGE,...]
+#   scripts/osm_scenario.sh MAP.osm OUT_DIR --bs X,Y,Z,AZ_DEG | --bs-lonlat LON,LAT,Z,AZ_DEG
+#                           [--route EDGE,...]
 #                           [--speed-kmh V] [--max-range-m R] [--default-height-m H]
 #                           [--no-los-check]
 #
@@ -19,6 +20,8 @@
 #                    netconvert projects the map to UTM and moves its corner to 0,0; the script
 #                    prints the lanes' extent), its height Z in [0.1, 500] m and its boresight
 #                    AZ_DEG in [-180, 180] (counter-clockwise from +x, i.e. from east).
+# --bs-lonlat LON,LAT,Z,AZ_DEG  the same with the position in WGS84 degrees (as in the OSM
+#                    file), projected into the net's frame by polyconvert as the buildings are.
 # --route EDGE,...   the ego's route (edge ids of map.net.xml); default: the longest drive whose
 #                    lane stays in the BS's sector (+-70 deg of the boresight, elevation -30 to
 #                    -2 deg at the 1.6 m roof arrays, within --max-range-m of the BS) with no
@@ -40,19 +43,20 @@ set -euo pipefail
 prog=osm_scenario
 die() { echo "$prog: $1" >&2; exit "${2:-2}"; }
 usage() {
-  sed -n '4,5p' "$0" | sed 's/^# *//' >&2
+  sed -n '4,7p' "$0" | sed 's/^# *//' >&2
   exit 2
 }
 
 script_dir=$(cd "$(dirname "$0")" && pwd)
 python=${PYTHON:-$( [ -x /usr/bin/python3 ] && echo /usr/bin/python3 || echo python3)}
 
-map="" out="" bs="" route="" speed="" max_range="100" default_height="10" no_los=""
+map="" out="" bs="" bs_lonlat="" route="" speed="" max_range="100" default_height="10" no_los=""
 positional=()
 while [ $# -gt 0 ]; do
   case "$1" in
     --bs) [ $# -ge 2 ] || die "--bs needs X,Y,Z,AZ_DEG"; bs=$2; shift 2 ;;
     --bs=*) bs=${1#--bs=}; shift ;;
+    --bs-lonlat) [ $# -ge 2 ] || die "--bs-lonlat needs LON,LAT,Z,AZ_DEG"; bs_lonlat=$2; shift 2 ;;
     --route) [ $# -ge 2 ] || die "--route needs EDGE,..."; route=$2; shift 2 ;;
     --route=*) route=${1#--route=}; shift ;;
     --speed-kmh) [ $# -ge 2 ] || die "--speed-kmh needs a number in [1, 200]"; speed=$2; shift 2 ;;
@@ -64,17 +68,24 @@ while [ $# -gt 0 ]; do
       default_height=$2; shift 2 ;;
     --no-los-check) no_los=1; shift ;;
     -h|--help) sed -n '2,/^set -euo/p' "$0" | sed '$d' | sed 's/^# \{0,1\}//'; exit 0 ;;
-    -*) die "unknown option '$1' (allowed: --bs, --route, --speed-kmh, --max-range-m, --default-height-m, --no-los-check)" ;;
+    -*) die "unknown option '$1' (allowed: --bs, --bs-lonlat, --route, --speed-kmh, --max-range-m, --default-height-m, --no-los-check)" ;;
     *) positional+=("$1"); shift ;;
   esac
 done
 [ ${#positional[@]} -eq 2 ] || { echo "$prog: expected MAP.osm and OUT_DIR (got ${#positional[@]} arguments)" >&2; usage; }
 map=${positional[0]} out=${positional[1]}
-[ -n "$bs" ] || die "--bs X,Y,Z,AZ_DEG is required (the BS's position in the net's metres, height, boresight)"
+[ -z "$bs" ] || [ -z "$bs_lonlat" ] || die "--bs and --bs-lonlat: give one of them"
+[ -n "$bs" ] || [ -n "$bs_lonlat" ] ||
+  die "--bs X,Y,Z,AZ_DEG is required (the BS's position in the net's metres, height, boresight), or --bs-lonlat LON,LAT,Z,AZ_DEG"
 
 # Arguments first, before any tool runs.
 num='[-+]?([0-9]+\.?[0-9]*|\.[0-9]+)([eE][-+]?[0-9]+)?'
-[[ "$bs" =~ ^$num,$num,$num,$num$ ]] ||
+if [ -n "$bs_lonlat" ]; then
+  [[ "$bs_lonlat" =~ ^$num,$num,$num,$num$ ]] &&
+    awk -v s="$bs_lonlat" 'BEGIN { split(s, v, ","); exit !(v[1] >= -180 && v[1] <= 180 && v[2] >= -85 && v[2] <= 85) }' ||
+    die "--bs-lonlat '$bs_lonlat': expected LON,LAT,Z,AZ_DEG, four numbers: LON in [-180, 180] and LAT in [-85, 85] degrees (WGS84), Z in [0.1, 500] m, AZ_DEG in [-180, 180] (CCW from +x)"
+fi
+[ -n "$bs_lonlat" ] || [[ "$bs" =~ ^$num,$num,$num,$num$ ]] ||
   die "--bs '$bs': expected X,Y,Z,AZ_DEG, four numbers: X, Y in the net's metres, Z in [0.1, 500] m, AZ_DEG in [-180, 180] (CCW from +x)"
 if [ -n "$speed" ]; then
   [[ "$speed" =~ ^$num$ ]] && awk -v v="$speed" 'BEGIN { exit !(v >= 1 && v <= 200) }' ||
@@ -132,9 +143,27 @@ if ! env -u SUMO_HOME polyconvert --xml-validation never --osm-files "$map_abs" 
 fi
 [ -s "$stage/map.poly.xml" ] || die "$map: polyconvert wrote no polygon file" 1
 
+# The BS given in degrees: polyconvert projects it as a point of interest, as it projects the
+# buildings (the net's projection and offset).
+if [ -n "$bs_lonlat" ]; then
+  IFS=, read -r lon lat bs_z bs_az <<<"$bs_lonlat"
+  printf '<osm version="0.6"><node id="1" lat="%s" lon="%s"><tag k="man_made" v="mast"/></node></osm>\n' \
+    "$lat" "$lon" >"$stage/bs.osm"
+  if ! env -u SUMO_HOME polyconvert --xml-validation never --osm-files "$stage/bs.osm" \
+    --net-file "$stage/map.net.xml" -o "$stage/bs.poi.xml" >"$stage/bs.log" 2>&1; then
+    sed 's/^/  /' "$stage/bs.log" | tail -n 20 >&2
+    die "--bs-lonlat $bs_lonlat: polyconvert could not project it (its messages above)" 1
+  fi
+  xy=$(sed -n 's/.*<poi [^>]* x="\([^"]*\)" y="\([^"]*\)".*/\1,\2/p' "$stage/bs.poi.xml" | head -n 1)
+  [ -n "$xy" ] || die "--bs-lonlat $bs_lonlat: polyconvert wrote no point for it" 1
+  bs="$xy,$bs_z,$bs_az"
+  rm -f "$stage/bs.osm" "$stage/bs.poi.xml" "$stage/bs.log"
+  echo "$prog: --bs-lonlat $bs_lonlat is --bs $bs in the net's frame"
+fi
 args=(--net "$stage/map.net.xml" --poly "$stage/map.poly.xml" --bs "$bs" --out-dir "$stage"
       --map "$map_abs" --default-height-m "$default_height" --max-range-m "$max_range")
 [ -n "$route" ] && args+=(--route "$route")
+[ -n "$bs_lonlat" ] && args+=(--bs-lonlat "$bs_lonlat")
 [ -n "$speed" ] && args+=(--speed-kmh "$speed")
 [ -n "$no_los" ] && args+=(--no-los-check)
 "$python" "$script_dir/osm_route.py" "${args[@]}" || exit $?

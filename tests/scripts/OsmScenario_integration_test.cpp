@@ -174,6 +174,26 @@ TEST_F(OsmScenario, TheGivenRouteIntoAnEmptyDirectory) {
   EXPECT_GT(expectDriveInSector(c), 100.0);
 }
 
+TEST_F(OsmScenario, TheBsInDegreesIsProjectedAsTheMapIs) {
+  // kBs's point in WGS84: local (170, -20) m from the map's origin at 48 N 9 E.
+  std::string log;
+  const fs::path out = dir_ / "deg";
+  ASSERT_EQ(script(kMap + " " + out.string() + " --bs-lonlat 9.0022780,47.9998201,10,135", &log), 0)
+      << log;
+  const CosimConfig c = loadCosimConfig((out / "default.ini").string(), {});
+  EXPECT_NEAR(c.bs.position_world_m.x(), 170.0, 0.5);
+  EXPECT_NEAR(c.bs.position_world_m.y(), 130.0, 0.5);
+  EXPECT_DOUBLE_EQ(c.bs.position_world_m.z(), 10.0);
+  EXPECT_GT(expectDriveInSector(c), 120.0);
+  expectOnly({"deg"});
+  std::vector<std::string> files;
+  for (const fs::directory_entry& e : fs::directory_iterator(out))
+    files.push_back(e.path().filename().string());
+  std::sort(files.begin(), files.end());
+  EXPECT_EQ(files, (std::vector<std::string>{"default.ini", "map.net.xml", "map.poly.xml",
+                                             "map.sumocfg", "netconvert.log", "polyconvert.log"}));
+}
+
 TEST_F(OsmScenario, BadInputStopsNamingItAndLeavesNothing) {
   const std::string out = (dir_ / "bad").string();
   const std::string ok = kMap + " " + out;
@@ -182,6 +202,9 @@ TEST_F(OsmScenario, BadInputStopsNamingItAndLeavesNothing) {
       {ok, "--bs X,Y,Z,AZ_DEG is required"},
       {ok + " --bs 170,130,10", "--bs '170,130,10': expected X,Y,Z,AZ_DEG"},
       {ok + " --bs 170,130,ten,135", "expected X,Y,Z,AZ_DEG"},
+      {ok + " --bs-lonlat 9.0022780,147.9998201,10,135", "LAT in [-85, 85] degrees"},
+      {ok + " --bs 170,130,10,135 --bs-lonlat 9.002278,47.99982,10,135", "give one of them"},
+      {ok + " --bs-lonlat 9.0022780,47.9998201,0,135", "Z = 0 m: allowed [0.1, 500] m"},
       {ok + " --bs 170,130,0,135", "Z = 0 m: allowed [0.1, 500] m"},
       {ok + " --bs 170,130,10,200", "AZ_DEG = 200: allowed [-180, 180]"},
       {ok + " --bs " + kBs + " --route 1003,nowhere", "no edge 'nowhere'"},
