@@ -26,6 +26,7 @@ import argparse
 import math
 import os
 import sys
+import textwrap
 import xml.etree.ElementTree as ET
 
 # The sector and the array height: cosim's defaults ([bs] sector_*, ego_arrays.height_m), written
@@ -415,8 +416,8 @@ def given_route(net, cover, route):
         for prev, to in zip(route, route[1:]):
             lane_ids = net.follow(last, to)
             if lane_ids is None:
-                why = why or (f"--route: no connection from lane {net.lanes[last]['index']} of edge "
-                              f"'{prev}' to edge '{to}' (the edges that follow "
+                why = why or (f"--route: no connection from lane {net.lanes[last]['index']} of "
+                              f"edge '{prev}' to edge '{to}' (the edges that follow "
                               f"'{prev}': {', '.join(net.successors(last)) or 'none'})")
                 path = None
                 break
@@ -432,9 +433,9 @@ def given_route(net, cover, route):
     if best[0] is None:
         if why:
             raise InputError(why)
-        raise InputError(f"--route {','.join(route)}: no {MIN_DRIVE_M:.0f} m of its lanes is in the "
-                         f"BS's sector ({sector_text(cover)}); choose a route in front of the BS "
-                         "or move the BS (--bs)")
+        raise InputError(f"--route {','.join(route)}: no {MIN_DRIVE_M:.0f} m of its lanes is in "
+                         f"the BS's sector ({sector_text(cover)}); choose a route in front of "
+                         "the BS or move the BS (--bs)")
     return best[0]
 
 
@@ -494,30 +495,50 @@ def fmt(v):
     return f"{v:.2f}".rstrip("0").rstrip(".")
 
 
-def write_ini(path_out, args, bs, net, cover, route, lane_index, start_s, drive_m, speed_kmh, duration_s):
+def comment(text):
+    """`text` as ini comment lines of at most 100 characters."""
+    return "\n".join("# " + line for line in textwrap.wrap(text, 98, break_on_hyphens=False))
+
+
+def write_ini(path_out, args, bs, net, cover, route, lane_index, start_s, drive_m, speed_kmh,
+              duration_s):
     x, y, z, az = bs
     map_name = os.path.abspath(args.map) if args.map else "(not given)"
-    text = f"""# A scenario made from an OpenStreetMap file by scripts/osm_scenario.sh:
-#   map: {map_name}
-#   {'--bs-lonlat ' + args.bs_lonlat + ' (--bs ' + args.bs + ')' if args.bs_lonlat else '--bs ' + args.bs}{' --route ' + args.route if args.route else ''}{' --no-los-check' if args.no_los_check else ''} --max-range-m {args.max_range_m:g}
-# map.net.xml (netconvert) and map.poly.xml (polyconvert --all-attributes: every OSM tag kept;
-# cosim's loader reads the heights, storeys and materials, channel/raytrace/BuildingTags.h).
-# The ego drives {drive_m:.1f} m of its route inside the BS's sector ({'chosen: the longest' if not args.route else 'given with --route'}):
-# {sector_text(cover)}.
-# Run: cosim run --config default.ini --out DIR. Other keys as scenarios/crossroads/default.ini.
-# Every key not given here has cosim's default (cosim run --help-config).
+    given = [f"--bs-lonlat {args.bs_lonlat} (--bs {args.bs})" if args.bs_lonlat
+             else f"--bs {args.bs}"]
+    if args.route:
+        given.append(f"--route {args.route}")
+    if args.no_los_check:
+        given.append("--no-los-check")
+    given.append(f"--max-range-m {args.max_range_m:g}")
+    choice = "given with --route" if args.route else "chosen: the longest"
+    header = "\n".join([
+        "# A scenario made from an OpenStreetMap file by scripts/osm_scenario.sh:",
+        f"#   map: {map_name}",
+        f"#   {' '.join(given)}",
+        comment("map.net.xml (netconvert) and map.poly.xml (polyconvert --all-attributes: every "
+                "OSM tag kept; cosim's loader reads the heights, storeys and materials, "
+                "channel/raytrace/BuildingTags.h)."),
+        comment(f"The ego drives {drive_m:.1f} m of its route inside the BS's sector ({choice}): "
+                f"{sector_text(cover)}."),
+        "# Run: cosim run --config default.ini --out DIR. Other keys as "
+        "scenarios/crossroads/default.ini.",
+        "# Every key not given here has cosim's default (cosim run --help-config).",
+    ])
+    route_comment = comment("; ".join(f"{e}: {net.labels.get(e, '')}" for e in route))
+    text = header + f"""
 
 [scenario]
 net_file = map.net.xml
 buildings_file = map.poly.xml
 edge_id = {route[0]}
-# {'; '.join(f"{e}: {net.labels.get(e, '')}" for e in route)}
+{route_comment}
 route = {','.join(route)}
 # A footprint without height, building:height or building:levels is this high (warned).
 building_default_height_m = {fmt(args.default_height_m)}
 
 [run]
-# {duration_s:g} s at {fmt(speed_kmh)} km/h: {speed_kmh / 3.6 * duration_s:.1f} m from the start, inside the sector.
+# {duration_s:g} s at {fmt(speed_kmh)} km/h: {speed_kmh / 3.6 * duration_s:.1f} m from the start, in the sector.
 duration_s = {duration_s:g}
 dt_s = 0.01
 warmup_s = 1.0
