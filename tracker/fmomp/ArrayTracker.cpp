@@ -59,7 +59,7 @@ bool ArrayTrackerOptions::IsValid(std::string* why) const {
     return fail(why, "probe_measurements", probe_measurements, ">= 0 (0: tracking M)");
   if (away_search_interval_steps < 1)
     return fail(why, "away_search_interval_steps", away_search_interval_steps,
-                ">= 1 (1: as when facing the BS)");
+                ">= 1 (1: off)");
   if (!(std::isfinite(window_tolerance_s) && window_tolerance_s >= 0.0))
     return fail(why, "window_tolerance_s", window_tolerance_s, "finite and >= 0 (s)");
   return true;

@@ -73,7 +73,7 @@ struct ArrayTrackerOptions {
   /// array's half-space, where the car's body blocks the LOS) the array has no LOS to look for:
   /// probes, path births and the acquisition after a lost track come at most every this many
   /// measured steps (the lost track waits that many steps unmeasured), while its tracked paths
-  /// are still measured every step. >= 1 (1: as when facing the BS).
+  /// are still measured every step. >= 1 (1: off, ChannelTracker never sets the flag).
   int away_search_interval_steps = 20;
   /// The window follows the earliest detected path: it moves (whole samples,
   /// ReceiveWindow::following) when that path's delay in the window leaves

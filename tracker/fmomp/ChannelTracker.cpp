@@ -66,7 +66,7 @@ int ChannelTracker::step(const radio::Measurements& measurements) {
   std::array<bool, radio::kNumEgoArrays> behind{};
   bool held = false;
   for (int a = 0; a < radio::kNumEgoArrays; ++a) {
-    behind[a] = pose_ && bsBehindArray(a, *pose_);
+    behind[a] = pose_ && options_.array.away_search_interval_steps > 1 && bsBehindArray(a, *pose_);
     held |= !behind[a] && trackers_[a].holdsTrack();
   }
   for (int a = 0; a < radio::kNumEgoArrays; ++a) trackers_[a].setBsBehind(held && behind[a]);

@@ -315,6 +315,15 @@ TEST(ChannelTrackerTest, ArraysWithTheBsBehindThemSearchRarely) {
       EXPECT_FALSE(aware.searching[s][a] && aware.probing[s][a]) << "array " << a << " step " << s;
     }
   }
+  // away_search_interval_steps = 1 turns the rule off: the pose changes nothing.
+  ArrayTrackerOptions off = options;
+  off.away_search_interval_steps = 1;
+  const TrajectoryRun off_run =
+      drive(kSteps, kBlockBegin, kSteps, true, 2, off, left, true, planes, true);
+  EXPECT_EQ(off_run.searching,
+            drive(kSteps, kBlockBegin, kSteps, true, 2, off, left, false, planes, true).searching);
+  for (int s = 0; s < kSteps; ++s)
+    EXPECT_EQ(off_run.bs_behind[s], (std::array<bool, radio::kNumEgoArrays>{})) << s;
   ArrayTrackerOptions bad;
   bad.away_search_interval_steps = 0;
   std::string why;
