@@ -1,4 +1,5 @@
 #include "cosim/commands/RunCommand.h"
+#include "cosim/commands/SceneWarnings.h"
 
 #include <algorithm>
 #include <chrono>
@@ -136,8 +137,7 @@ struct ScenarioRun::Impl {
     // What the loader assumed (OpenStreetMap footprints without a height, say) is the user's
     // to know; the records are written all the same.
     if (!quiet)
-      for (const std::string& w : scene_report.warnings)
-        std::cerr << "cosim run: " << config.scenario.buildings_file << ": " << w << "\n";
+      printSceneWarnings(std::cerr, "cosim run", config.scenario.buildings_file, scene_report);
     const channel::Scene* scene = &tracer->scene();
     tracking.emplace(config, std::move(tracer), config.bs, scene, dir.file(""),
                      std::move(receivers));

@@ -1,4 +1,5 @@
 #include "cosim/commands/TraceCommand.h"
+#include "cosim/commands/SceneWarnings.h"
 
 #include <charconv>
 #include <cmath>
@@ -104,8 +105,7 @@ void runTrace(const CosimConfig& config, const std::string& effective_ini,
   channel::BuildingsReport scene_report;
   channel::Scene scene =
       channel::loadScene(scene_file, config.scenario.building_tags, &scene_report);
-  for (const std::string& w : scene_report.warnings)
-    std::cerr << "cosim trace: " << scene_file << ": " << w << "\n";
+  printSceneWarnings(std::cerr, "cosim trace", scene_file, scene_report);
   channel::ImageMethodTracer tracer(scene, config.bs, config.ego_arrays, options);
 
   channel::TrafficSnapshot snapshot;
