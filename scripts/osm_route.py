@@ -88,6 +88,7 @@ class Net:
         self.lanes = {}  # lane id -> dict(edge, index, internal, shape, speed, passenger)
         self.normal_edges = {}  # edge id -> [lane ids by index]
         self.internal_edges = set()
+        self.edge_to = {}  # normal edge id -> the junction it ends at
         self.labels = {}  # normal edge id -> "street name, OSM way id" for the ini's comments
         for e in root.iter("edge"):
             eid = e.get("id", "")
@@ -110,6 +111,7 @@ class Net:
                 }
                 lanes.append(lid)
             if not internal:
+                self.edge_to[eid] = e.get("to", "")
                 lanes.sort(key=lambda lid: self.lanes[lid]["index"])
                 self.normal_edges[eid] = lanes
                 orig = [p.get("value") for p in e.iter("param") if p.get("key") == "origId"]
@@ -162,6 +164,31 @@ class Net:
             if to not in seen and to in self.normal_edges:
                 seen.append(to)
         return seen
+
+
+def cross_routes(net, route):
+    """traffic.cross_routes for the ego's route: from every other road entering a junction the
+    route passes, one route onto each road its lanes lead to ("E S"), so that traffic from the
+    side roads crosses or joins the ego's path there, under the net's traffic lights. Edge ids
+    with characters the ini or the key's syntax takes (# ; , space) are left out."""
+    junctions = {net.edge_to[e] for e in route[:-1]}
+
+    def plain(edge):
+        return not any(c in edge for c in "#;, \t")
+
+    routes = []
+    for e, lanes in net.normal_edges.items():
+        if e in route or net.edge_to.get(e) not in junctions or not plain(e):
+            continue
+        onto = []
+        for lid in lanes:
+            if not net.lanes[lid]["passenger"]:
+                continue
+            for s in net.successors(lid):
+                if s not in onto and net.drivable(s) and plain(s):
+                    onto.append(s)
+        routes += [f"{e} {s}" for s in onto]
+    return routes
 
 
 def bounds_of(points):
@@ -526,6 +553,11 @@ def write_ini(path_out, args, bs, net, cover, route, lane_index, start_s, drive_
         "# Every key not given here has cosim's default (cosim run --help-config).",
     ])
     route_comment = comment("; ".join(f"{e}: {net.labels.get(e, '')}" for e in route))
+    cross = cross_routes(net, route)
+    cross_comment = comment(
+        "Traffic along the ego's route and, at the same density per lane, on "
+        f"{len(cross)} routes from the other roads into the junctions the route passes, onto "
+        "each road their lanes lead to (traffic.cross_routes; empty: none).")
     text = header + f"""
 
 [scenario]
@@ -552,6 +584,8 @@ binary = sumo
 density_veh_per_km_per_lane = 50
 truck_share = 0.2
 lane_changes = false
+{cross_comment}
+cross_routes = {', '.join(cross)}
 
 [ego]
 lane = {lane_index}

@@ -11,6 +11,7 @@
 #include "cosim/config/EgoRoute.h"
 #include "cosim/config/PlausibleRegion.h"
 #include "cosim/config/SeedSequence.h"
+#include "cosim/sumo/CrossTraffic.h"
 #include "cosim/sumo/NetFile.h"
 #include "driver_model/LanePolyline.h"
 
@@ -174,6 +175,9 @@ ConfigSchema makeConfigSchema(CosimConfig* c) {
               "duration of a background lane change when any are on [s] (0 = one step)", R{0, 10});
   s.addDouble("traffic.ego_clearance_m", &c->traffic.ego_clearance_m,
               "free distance around the ego's start on its lane [m]", R{0, 200});
+  s.addString("traffic.cross_routes", &c->traffic.cross_routes,
+              "traffic on other routes of the map, at the same density: routes separated by "
+              "commas, a route's edges by spaces, e.g. 'n_in s_out, e_in w_out' (empty: none)");
 
   s.addInt("ego.lane", &c->ego.lane, "ego lane index (0 = rightmost)", R{0, 15});
   s.addOptionalDouble("ego.start_s_m", &c->ego.start_s_m,
@@ -398,6 +402,8 @@ CosimConfig loadCosimConfig(const std::string& ini_file, const std::vector<std::
   if (!config.IsValid(&why)) throw ConfigError(where + ": " + why);
   try {
     checkEgoOnRoad(config);
+    crossRouteLanes(config.scenario.net_file, parseCrossRoutes(config.traffic.cross_routes),
+                    config.scenario.routeEdges());
     checkSumoBinary(config);
     // The map's plausible region, resolved once: config.ini and the records carry the numbers.
     const tracker::PlausibleRegion region = plausibleRegionOf(config);  // checks the value

@@ -78,12 +78,22 @@ void CoSimulation::start() {
   const bool own_traffic = config_.sumo.connect.empty();
   const TrafficOptions& t = config_.traffic;
   if (own_traffic) {
+    // The route's own traffic fills the lanes of its first edge that drive it: a vehicle on
+    // another lane (w_in's right-turn and straight lane, say) could never reach the route's end.
+    own_lane_.assign(lanes_.size(), false);
+    for (int index : lanesDrivingRoute(config_.scenario.net_file, route, "scenario.route"))
+      if (index < static_cast<int>(own_lane_.size())) own_lane_[index] = true;
     backend_->defineRoute(kRouteId, route);
     backend_->defineVehicleType({"car", t.car_length_m, t.car_width_m, t.car_height_m, 50.0,
                                  t.min_gap_m, "passenger", t.lane_changes});
     backend_->defineVehicleType({"truck", t.truck_length_m, t.truck_width_m, t.truck_height_m, 50.0,
                                  t.min_gap_m, "truck", t.lane_changes});
     placeInitialTraffic();
+    if (!t.cross_routes.empty()) {
+      cross_traffic_.emplace(parseCrossRoutes(t.cross_routes), t,
+                             streamSeed(config_.run.seed, kTrafficStream, /*index=*/2));
+      cross_traffic_->start(backend_.get(), config_.scenario.net_file, route);
+    }
   }
   // SUMO inserts the ego on the route edge holding its start (checkEgoOnRoad: not in a
   // junction), with the rest of the route.
@@ -99,6 +109,7 @@ void CoSimulation::start() {
     // The ego's lane gets no inflow before the ego is in: an entering vehicle could take the
     // ego's start when it lies near the upstream end.
     if (own_traffic) insertInflow(/*ego_lane_too=*/false);
+    if (cross_traffic_) cross_traffic_->insertInflow(backend_.get());
     backend_->step();
   }
 
@@ -108,6 +119,7 @@ void CoSimulation::start() {
                        SumoFrame::frontBumperLanePosition(s0 - start_piece.s_begin_m, e.length_m),
                        -1.0);
   if (own_traffic) insertInflow(/*ego_lane_too=*/false);
+  if (cross_traffic_) cross_traffic_->insertInflow(backend_.get());
   backend_->step();
   if (!backend_->hasVehicle(kEgoId) && own_traffic) {
     // SUMO keeps the refused ego waiting and tries again at the next step.
@@ -162,7 +174,8 @@ int CoSimulation::clearEgoInsertionGap(double s0_m) {
   const double clearance_m = config_.traffic.ego_clearance_m;
   int removed = 0;
   for (const TrafficVehicle& v : vehicles) {
-    if (v.id == kEgoId || v.lane_index != config_.ego.lane) continue;
+    // The ego route's own traffic only: a crossing vehicle is on another edge.
+    if (v.id == kEgoId || v.lane_index != config_.ego.lane || CrossTraffic::owns(v.id)) continue;
     const double s_m = ego_lane_->project(v.center_m).s_m;
     const double brake_m = std::max(
         0.0, (v.speed_mps * v.speed_mps - v_ego_mps * v_ego_mps) / (2.0 * kFollowerDecel_mps2));
@@ -183,6 +196,7 @@ void CoSimulation::placeInitialTraffic() {
   const TrafficOptions& t = config_.traffic;
   std::uniform_real_distribution<double> jitter(-0.25, 0.25);
   for (const LaneInfo& lane : lanes_) {
+    if (!own_lane_[lane.index]) continue;
     const int n =
         static_cast<int>(std::floor(t.density_veh_per_km_per_lane * lane.length_m / 1000.0));
     if (n <= 0) continue;
@@ -214,7 +228,8 @@ void CoSimulation::placeInitialTraffic() {
   next_inflow_s_.clear();
   for (const LaneInfo& lane : lanes_) {
     const double rate_per_s = t.density_veh_per_km_per_lane / 1000.0 * lane.max_speed_mps;
-    next_inflow_s_.push_back(rate_per_s > 0 ? unit_exp(traffic_rng_) / rate_per_s : 1e300);
+    next_inflow_s_.push_back(
+        rate_per_s > 0 && own_lane_[lane.index] ? unit_exp(traffic_rng_) / rate_per_s : 1e300);
   }
 }
 
@@ -252,7 +267,8 @@ void CoSimulation::requestRandomLaneChanges() {
   for (const TrafficVehicle& v : others_) {
     const bool request = u(lane_change_rng_) < p;
     const int side = u(lane_change_rng_) < 0.5 ? 1 : -1;
-    if (!request || v.lane_index < 0) continue;
+    // Crossing vehicles drive other edges, whose lanes these indices do not count.
+    if (!request || v.lane_index < 0 || CrossTraffic::owns(v.id)) continue;
     int target = v.lane_index + side;
     if (target < 0 || target >= num_lanes) target = v.lane_index - side;
     if (target < 0 || target >= num_lanes) continue;
@@ -326,6 +342,7 @@ bool CoSimulation::advance() {
                         next_speed);
   if (config_.sumo.connect.empty()) {
     insertInflow();
+    if (cross_traffic_) cross_traffic_->insertInflow(backend_.get());
     requestRandomLaneChanges();
   }
   const StepEvents ev = backend_->step();

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "cosim/config/CosimConfig.h"
+#include "cosim/sumo/CrossTraffic.h"
 #include "cosim/sumo/NetFile.h"
 #include "cosim/sumo/TrafficBackend.h"
 #include "driver_model/LanePolyline.h"
@@ -78,8 +79,10 @@ class CoSimulation {
   std::optional<driver::LanePolyline> ego_lane_;
   std::optional<driver::LookaheadDriver> driver_;
   std::mt19937_64 traffic_rng_;
-  std::mt19937_64 lane_change_rng_;    ///< traffic.lane_change_rate_per_s draws (own stream)
-  std::vector<double> next_inflow_s_;  ///< per lane, SUMO time of the next entering vehicle
+  std::mt19937_64 lane_change_rng_;  ///< traffic.lane_change_rate_per_s draws (own stream)
+  std::optional<CrossTraffic> cross_traffic_;  ///< traffic.cross_routes (own stream)
+  std::vector<double> next_inflow_s_;          ///< per lane, SUMO time of the next entering vehicle
+  std::vector<bool> own_lane_;  ///< per lane of the first edge: it drives the route (own traffic)
   int next_vehicle_ = 0;
   std::vector<TrafficVehicle> all_;
   std::vector<TrafficVehicle> others_;

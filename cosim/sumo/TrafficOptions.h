@@ -46,6 +46,9 @@ struct TrafficOptions {
   /// change lanes (lane_changes or lane_change_rate_per_s > 0) [s], [0, 10]; 0 = in one step.
   double lane_change_duration_s = 3.0;
   double ego_clearance_m = 25.0;  ///< no background vehicle starts this close to the ego start
+  /// Traffic on routes other than the ego's (CrossTraffic.h): routes separated by commas, a
+  /// route's edges by spaces, e.g. "n_in s_out, e_in w_out". Empty (default): none.
+  std::string cross_routes;
   bool IsValid(std::string* why) const;
 };
 

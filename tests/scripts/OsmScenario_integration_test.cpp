@@ -20,6 +20,7 @@
 #include "cosim/config/CosimConfig.h"
 #include "cosim/config/EgoRoute.h"
 #include "cosim/records/OrderedJsonFile.h"
+#include "cosim/sumo/CrossTraffic.h"
 #include "driver_model/LanePolyline.h"
 #include "tests/cosim/ScratchDirTest.h"
 #include "tests/cosim/TextFile.h"
@@ -80,6 +81,15 @@ std::string edgeWithOrigId(const std::string& net_text, const std::string& orig)
   if (at == std::string::npos) return "(none)";
   const std::size_t b = at + 10;
   return net_text.substr(b, net_text.find('"', b) - b);
+}
+
+// The junction an edge of the net ends at (its `to`).
+std::string junctionAfter(const std::string& net_text, const std::string& edge) {
+  const std::size_t at = net_text.find("<edge id=\"" + edge + "\"");
+  if (at == std::string::npos) return "(no edge " + edge + ")";
+  const std::size_t p = net_text.find(" to=\"", at);
+  if (p == std::string::npos || p > net_text.find('>', at)) return "(no to)";
+  return net_text.substr(p + 5, net_text.find('"', p + 5) - p - 5);
 }
 
 // The drive (ego.start_s_m + speed x duration) stays on the route and in the BS's sector:
@@ -149,6 +159,20 @@ TEST_F(OsmScenario, WritesAScenarioWhoseRouteStaysInTheSector) {
   EXPECT_EQ(edgeWithOrigId(net, "1004"), "(none)");
   const double drive_m = expectDriveInSector(c);
   EXPECT_GT(drive_m, 120.0);
+  // Traffic from the other roads into the route's junction: routes from every road that ends
+  // there but the route's own, onto the roads their lanes lead to; the net drives each one.
+  const std::string junction = junctionAfter(net, c.scenario.route.front());
+  std::vector<std::string> from_ways;
+  const auto cross = parseCrossRoutes(c.traffic.cross_routes);
+  for (const std::vector<std::string>& r : cross) {
+    ASSERT_EQ(r.size(), 2u);
+    EXPECT_EQ(junctionAfter(net, r[0]), junction) << r[0];
+    EXPECT_EQ(std::count(c.scenario.route.begin(), c.scenario.route.end(), r[0]), 0) << r[0];
+    if (std::find(from_ways.begin(), from_ways.end(), origIdOf(net, r[0])) == from_ways.end())
+      from_ways.push_back(origIdOf(net, r[0]));
+  }
+  EXPECT_GE(from_ways.size(), 2u) << c.traffic.cross_routes;
+  EXPECT_EQ(crossRouteLanes(c.scenario.net_file, cross, c.scenario.route).size(), cross.size());
 }
 
 TEST_F(OsmScenario, TheGivenRouteIntoAnEmptyDirectory) {
