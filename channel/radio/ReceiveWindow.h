@@ -1,6 +1,7 @@
 #pragma once
 
 #include <cmath>
+#include <limits>
 
 // Where the receiver's N_d-tap window starts, on the receiver's own clock. A receiver decision,
 // like the beams: at acquisition the front end's coarse timing synchronisation searches the
@@ -22,16 +23,28 @@ struct ReceiveWindow {
   bool acquire = true;
   /// Start of tap 0 on the receiver's clock, s; used when `acquire` is false.
   double start_rx_s = 0.0;
+  /// With `acquire`: lag 0 of the acquisition search on the receiver's clock, s; NaN: the
+  /// radio's RadioOptions::acquisition_search_start_s (where the BS's frame starts up to the
+  /// clock error: initial access). A re-acquisition searches around the timing the receiver
+  /// last tracked, which its drifting clock has moved away from the frame's start.
+  double search_start_rx_s = std::numeric_limits<double>::quiet_NaN();
 
   static ReceiveWindow acquisition() { return {}; }
-  static ReceiveWindow at(double start_rx_s) { return {false, start_rx_s}; }
+  /// An acquisition whose search starts at `search_start_rx_s` on the receiver's clock.
+  static ReceiveWindow acquisitionFrom(double search_start_rx_s) {
+    return {true, 0.0, search_start_rx_s};
+  }
+  static ReceiveWindow at(double start_rx_s) {
+    return {false, start_rx_s, std::numeric_limits<double>::quiet_NaN()};
+  }
   /// A window that puts a path estimated at `estimated_delay_in_window_s` (in the previous
   /// window, which started at `previous_start_rx_s`) `guard_s` after the new start, rounded
   /// down to a sample of the receiver's clock.
   static ReceiveWindow following(double previous_start_rx_s, double estimated_delay_in_window_s,
                                  double guard_s, double sample_period_s) {
     const double start = previous_start_rx_s + estimated_delay_in_window_s - guard_s;
-    return {false, std::floor(start / sample_period_s) * sample_period_s};
+    return {false, std::floor(start / sample_period_s) * sample_period_s,
+            std::numeric_limits<double>::quiet_NaN()};
   }
 };
 

@@ -220,8 +220,8 @@ bool MeasurementSynthesizer::synthesizeArray(int array, const std::vector<channe
   const bool detected =
       window.acquire && options_.acquisition_timing == AcquisitionTiming::kDetected;
   const bool search = detected && !plan.empty();
-  double start_rx_s = detected ? options_.acquisition_search_start_s
-                               : windowStart_rx_s(paths, window, clock_error_s);
+  double start_rx_s =
+      detected ? searchStart_rx_s(window) : windowStart_rx_s(paths, window, clock_error_s);
   out->window_acquired = window.acquire;
   out->acquisition_missed = false;
   if (plan.empty()) {
@@ -298,7 +298,8 @@ bool MeasurementSynthesizer::synthesizeArray(int array, const std::vector<channe
   int detected_lag = -1;
   if (search) {
     AcquisitionSearch& acq = ws.search;
-    searchEnergy(paths, num_pairs, ns, clock_error_s, step, array, &ws, &acq);
+    searchEnergy(paths, num_pairs, ns, clock_error_s, searchStart_rx_s(window), step, array, &ws,
+                 &acq);
     found = &acq;
     // The search-back, at most what keeps the strongest path inside the window.
     const double back_s =
@@ -367,9 +368,14 @@ bool MeasurementSynthesizer::synthesizeArray(int array, const std::vector<channe
   return true;
 }
 
+double MeasurementSynthesizer::searchStart_rx_s(const ReceiveWindow& window) const {
+  return std::isnan(window.search_start_rx_s) ? options_.acquisition_search_start_s
+                                              : window.search_start_rx_s;
+}
+
 void MeasurementSynthesizer::searchEnergy(const std::vector<channel::Path>& paths, int num_pairs,
-                                          int ns, double clock_error_s, const SynthesisStep& step,
-                                          int array, Workspace* ws,
+                                          int ns, double clock_error_s, double search_start_rx_s,
+                                          const SynthesisStep& step, int array, Workspace* ws,
                                           AcquisitionSearch* search) const {
   // The correlator output of entry k = (pair m, receive stream r, pilot stream n) at lag d is
   //   z_k[d] = sum_l A_kl f_p(d T_s - tau_l) + noise,  A_kl = [breve W_m^H a_r,l]_r sqrt(P_t)
@@ -380,7 +386,7 @@ void MeasurementSynthesizer::searchEnergy(const std::vector<channel::Path>& path
   const int num_paths = static_cast<int>(paths.size());
   const int lags = options_.acquisition_search_lags;
   const double ts = options_.sample_period_s;
-  search->start_rx_s = options_.acquisition_search_start_s;
+  search->start_rx_s = search_start_rx_s;
   search->sample_period_s = ts;
   search->entries_per_lag = num_pairs * ns * ns;
   search->noise_variance = noise_variance_w_ * ns / options_.num_pilots;

@@ -119,8 +119,11 @@ class MeasurementSynthesizer {
   /// The acquisition search's energy per lag (AcquisitionDetector.h) from the true paths, the
   /// beam responses in `ws` (rx_resp, tx_resp of this plan) and the search noise.
   void searchEnergy(const std::vector<channel::Path>& paths, int num_pairs, int ns,
-                    double clock_error_s, const SynthesisStep& step, int array, Workspace* ws,
-                    AcquisitionSearch* search) const;
+                    double clock_error_s, double search_start_rx_s, const SynthesisStep& step,
+                    int array, Workspace* ws, AcquisitionSearch* search) const;
+  /// Lag 0 of an acquisition search in `window` on the receiver's clock: the receiver's choice
+  /// (ReceiveWindow::search_start_rx_s), else RadioOptions::acquisition_search_start_s.
+  double searchStart_rx_s(const ReceiveWindow& window) const;
   void fillAcquisitionDiagnostics(const std::vector<channel::Path>& paths,
                                   const AcquisitionSearch& search, int lag, double clock_error_s,
                                   ArrayDiagnostics* d) const;

@@ -355,6 +355,12 @@ ConfigSchema makeConfigSchema(CosimConfig* c) {
            "searches at most every this many steps while another array holds the track (1: as "
            "when facing the BS)",
            R{1, 100000});
+  s.addBool("tracker.reacquire_at_last_timing", &c->tracker.reacquire_at_last_timing,
+            "re-acquisition searches around the receiver's last tracked timing (false: from the "
+            "frame's start, as initial access, which the clock's drift leaves behind)");
+  s.addDouble("tracker.reacquisition_search_back_s", &c->tracker.reacquisition_search_back_s,
+              "how long before the last tracked timing a re-acquisition search starts [s]",
+              R{0, 1e-3});
   s.addString("tracker.plausible_region_m", &c->tracker.plausible_region_m,
               "where the vehicle centre can be, the gate of the WLS fix and the fused pose: auto "
               "(the box of the net's lanes and the buildings, plus 10 m; the written config "

@@ -55,6 +55,11 @@ struct TrackerLoopOptions {
   /// come at most every this many steps; its tracked paths are still measured every step.
   /// 1: every array searches as if it faced the BS (tracker/fmomp/ChannelTracker.h).
   int away_search_interval_steps = 20;
+  /// Re-acquisition searches around the receiver's last tracked timing, starting this long
+  /// before it (tracker/fmomp/ChannelTracker.h); false: from the frame's start, as at initial
+  /// access, which the clock's drift leaves behind in a drive of more than a few seconds.
+  bool reacquire_at_last_timing = true;
+  double reacquisition_search_back_s = 256e-9;
   /// Where the vehicle centre can be (the WLS's and the fused pose's plausibility gate):
   /// "auto", the scenario's net and buildings plus a margin (cosim/config/PlausibleRegion.h), or
   /// "XMIN,YMIN,XMAX,YMAX" in m. loadCosimConfig() resolves "auto" to the numbers.

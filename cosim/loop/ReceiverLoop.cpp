@@ -23,6 +23,8 @@ tracker::ChannelTrackerOptions channelTrackerOptions(const CosimConfig& config) 
   // The BS sector is the scenario's: F-MOMP's acquisition grids and re-acquisition beams.
   o.array.fmomp.sector = config.bs_sector.beamOptions();
   o.array.away_search_interval_steps = config.tracker.away_search_interval_steps;
+  o.reacquire_at_last_timing = config.tracker.reacquire_at_last_timing;
+  o.reacquisition_search_back_s = config.tracker.reacquisition_search_back_s;
   o.num_threads = resolveThreadCount(config.run.threads);
   return o;
 }

@@ -1,9 +1,11 @@
 #include "tracker/fmomp/ChannelTracker.h"
 #include "tracker/common/OptionCheck.h"
 
+#include <algorithm>
 #include <cassert>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <numbers>
 
 #include <omp.h>
@@ -24,6 +26,12 @@ bool ChannelTrackerOptions::IsValid(std::string* why) const {
     if (why != nullptr)
       *why = "ChannelTrackerOptions::away_margin_rad = " + std::to_string(away_margin_rad) +
              " must be in [0, pi/2] (pi/2: off)";
+    return false;
+  }
+  if (!(reacquisition_search_back_s >= 0.0 && reacquisition_search_back_s <= 1e-3)) {
+    if (why != nullptr)
+      *why = "ChannelTrackerOptions::reacquisition_search_back_s = " +
+             std::to_string(reacquisition_search_back_s) + " must be in [0, 1e-3] s";
     return false;
   }
   if (num_threads < 0) {
@@ -78,6 +86,13 @@ int ChannelTracker::step(const radio::Measurements& measurements) {
   }
   // Copy-assignment reuses the copies' storage: no allocation once warm.
   for (int a = 0; a < radio::kNumEgoArrays; ++a) resolved_[a] = trackers_[a].estimate();
+  // The timing the receiver last tracked, for the next re-acquisitions (its own windows).
+  std::optional<double> earliest_rx_s;
+  for (int a = 0; a < radio::kNumEgoArrays; ++a)
+    if (trackers_[a].holdsTrack())
+      earliest_rx_s = std::min(earliest_rx_s.value_or(std::numeric_limits<double>::infinity()),
+                               trackers_[a].estimate().window_start_rx_s);
+  if (earliest_rx_s) last_timing_rx_s_ = earliest_rx_s;
   back_lobe_paths_ = resolveBackLobes(layout_, options_.back_lobe, &resolved_);
   // The array for the later stages: largest estimated detected power (ties: lowest index).
   selected_array_ = -1;
@@ -104,7 +119,12 @@ std::array<radio::BeamPlan, radio::kNumEgoArrays> ChannelTracker::nextBeamPlans(
 
 std::array<radio::ReceiveWindow, radio::kNumEgoArrays> ChannelTracker::nextReceiveWindows() const {
   std::array<radio::ReceiveWindow, radio::kNumEgoArrays> windows;
-  for (int a = 0; a < radio::kNumEgoArrays; ++a) windows[a] = trackers_[a].nextReceiveWindow();
+  for (int a = 0; a < radio::kNumEgoArrays; ++a) {
+    windows[a] = trackers_[a].nextReceiveWindow();
+    if (windows[a].acquire && options_.reacquire_at_last_timing && last_timing_rx_s_)
+      windows[a] = radio::ReceiveWindow::acquisitionFrom(*last_timing_rx_s_ -
+                                                         options_.reacquisition_search_back_s);
+  }
   return windows;
 }
 
@@ -122,6 +142,7 @@ ArrayTrackerCounters ChannelTracker::counters() const {
 
 void ChannelTracker::reset() {
   for (ArrayTracker& t : trackers_) t.reset();
+  last_timing_rx_s_.reset();
   for (ArrayChannelEstimate& e : resolved_) e = ArrayChannelEstimate{};
   pose_.reset();
   back_lobe_paths_ = 0;

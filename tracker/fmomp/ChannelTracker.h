@@ -32,6 +32,16 @@ struct ChannelTrackerOptions {
   /// its azimuth more than 90 deg + this from the array's boresight, and another array facing
   /// the BS holds a healthy track. rad, in [0, pi/2]; pi/2 turns it off.
   double away_margin_rad = 5.0 * std::numbers::pi / 180.0;
+  /// Re-acquisition searches around the receiver's last tracked timing: lag 0 of an array's
+  /// acquisition search this long before the earliest window start of the arrays that held a
+  /// healthy track at the last step that any did (the four arrays share one clock). Without it
+  /// the search starts where the BS's frame starts up to the initial clock error
+  /// (RadioOptions::acquisition_search_start_s), which the clock's drift leaves behind: at 0.05
+  /// ppm, 0.5 us after 10 s, and every path nearer than 150 m falls before the search.
+  bool reacquire_at_last_timing = true;
+  /// s, in [0, 1e-3]: 256 ns puts the last timing a quarter into a 1024-lag search of 1 ns (a
+  /// LOS back from a blockage up to 77 m shorter than the path tracked is still found).
+  double reacquisition_search_back_s = 256e-9;
   bool parallel = true;  ///< OpenMP across the four arrays
   int num_threads = 0;   ///< threads when parallel, >= 0 (0: the OpenMP default)
 
@@ -86,6 +96,9 @@ class ChannelTracker {
   radio::EgoArrayLayout layout_;
   Eigen::Vector2d bs_position_world_m_;
   std::optional<VehiclePoseEstimate> pose_;
+  /// The earliest window start of the arrays holding a healthy track at the last step that any
+  /// did, on the receiver's clock (reacquire_at_last_timing).
+  std::optional<double> last_timing_rx_s_;
   int back_lobe_paths_ = 0;
   int selected_array_ = -1;
   double last_step_ms_ = 0.0;

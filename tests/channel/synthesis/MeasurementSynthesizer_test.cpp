@@ -321,6 +321,39 @@ TEST(MeasurementSynthesizerTest, DetectedAcquisitionPlacesTheWindowFromTheSearch
   EXPECT_NEAR(diag.acquisition_timing_error_s, 170e-9 - 150.4e-9, 4e-9);
 }
 
+// A drifted clock: 10 s at -0.05 ppm put the receiver's clock 500 ns behind, so a path of 150 ns
+// arrives at -350 ns on it, before a search that starts at the frame's start (0): a miss. A
+// re-acquisition that searches from the receiver's own earlier timing finds it, and places the
+// window as from any search (the guard before the detected lag).
+TEST(MeasurementSynthesizerTest, AReacquisitionSearchesWhereTheReceiverAsks) {
+  RadioOptions options;
+  options.add_noise = false;
+  MeasurementSynthesizer synth(options);
+  synth.setClock(ClockOffset(0.0, -0.05));
+  std::mt19937_64 rng(5);
+  std::vector<Path> paths = randomPaths(1, 150e-9, &rng);
+  paths[0].delay_s = 150.4e-9;
+  const BeamPlan plan = BeamPlan::initialAccess(160, 4, BsArray{}.shape, EgoArrayLayout{}.shape);
+  const SynthesisStep step{7, 10.0, 0.0};
+  const double arrival_rx_s = 150.4e-9 + synth.clock().errorAt(10.0);
+  ASSERT_NEAR(arrival_rx_s, 150.4e-9 - 500e-9, 1e-12);
+  ArrayMeasurements out;
+  ArrayDiagnostics diag;
+  ASSERT_TRUE(
+      synth.synthesizeArray(1, paths, plan, ReceiveWindow::acquisition(), step, &out, &diag));
+  EXPECT_TRUE(out.acquisition_missed);
+  EXPECT_DOUBLE_EQ(out.window_start_rx_s, options.acquisition_search_start_s);
+  const double search_start_rx_s = -600e-9;
+  ASSERT_TRUE(synth.synthesizeArray(
+      1, paths, plan, ReceiveWindow::acquisitionFrom(search_start_rx_s), step, &out, &diag));
+  ASSERT_FALSE(out.acquisition_missed);
+  EXPECT_TRUE(diag.acquisition_detected);
+  const double detected_rx_s = out.window_start_rx_s + options.timing_guard_s;
+  EXPECT_LE(detected_rx_s, arrival_rx_s + 1e-9);
+  EXPECT_GE(detected_rx_s, arrival_rx_s - 6e-9);
+  EXPECT_TRUE(std::isnan(ReceiveWindow::acquisition().search_start_rx_s));
+}
+
 TEST(MeasurementSynthesizerTest, ClockOffsetIsSeededAndSlow) {
   RadioOptions options;
   const ClockOffset a(options);

@@ -10,6 +10,7 @@
 #include <cmath>
 #include <complex>
 #include <cstdio>
+#include <limits>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -333,6 +334,77 @@ TEST(ChannelTrackerTest, ArraysWithTheBsBehindThemSearchRarely) {
   bad_margin.away_margin_rad = -0.1;
   EXPECT_FALSE(bad_margin.IsValid(&why));
   EXPECT_NE(why.find("away_margin_rad"), std::string::npos) << why;
+}
+
+// The clock drifts at -0.05 ppm and an outage of every path (all four arrays lose their
+// tracks) lasts 4 s on the clock: the error falls by 200 ns, and the paths (about 130 ns),
+// which arrived 0.1 us after the frame's start before it, arrive about 70 ns before it after.
+// Re-acquiring around the timing the receiver last tracked finds them again; a search from the
+// frame's start (0) never does.
+TEST(ChannelTrackerTest, ReacquiresAroundTheLastTrackedTimingOfADriftingClock) {
+  constexpr int kSteps = 130, kOutBegin = 50, kOutEnd = 70;
+  constexpr double kOutage_s = 4.0;
+  struct Run {
+    std::vector<int> tracked;  // arrays whose LOS is tracked, per step
+    double last_timing_rx_s = std::numeric_limits<double>::infinity();  // before the outage
+    double search_start_rx_s = 0.0;  // of array 0's first acquisition after it
+  };
+  auto run = [&](bool at_last_timing) {
+    const radio::RadioOptions radio;
+    const radio::BsArray bs;
+    const radio::EgoArrayLayout layout;
+    radio::MeasurementSynthesizer synth(radio, bs, layout);
+    synth.setClock(radio::ClockOffset(4.2e-9, -0.05));
+    ChannelTrackerOptions options;
+    options.reacquire_at_last_timing = at_last_timing;
+    ChannelTracker tracker(options, radio, bs, layout);
+    Run r;
+    r.tracked.assign(kSteps, 0);
+    for (int s = 0; s < kSteps; ++s) {
+      const double t = s * 0.01 + (s >= kOutEnd ? kOutage_s : 0.0);  // the receiver's time
+      const Eigen::Vector2d centre(80.0 + 60.0 / 3.6 * s * 0.01, -1.75);
+      const bool out = s >= kOutBegin && s < kOutEnd;
+      channel::PathSet paths;
+      for (int a = 0; a < radio::kNumEgoArrays; ++a)
+        if (!out)
+          paths[a] = test::posePaths(bs, layout, a, centre, 0.0, radio.wavelength_m(), true,
+                                     test::groundAndWall());
+      const auto windows = tracker.nextReceiveWindows();
+      if (s == kOutEnd) r.search_start_rx_s = windows[0].search_start_rx_s;
+      radio::Measurements meas;
+      EXPECT_TRUE(synth.synthesize(paths, tracker.nextBeamPlans(), windows, {s, t, 0.0}, &meas));
+      tracker.step(meas);
+      for (int a = 0; a < radio::kNumEgoArrays; ++a) {
+        if (s == kOutBegin - 1 && tracker.tracker(a).holdsTrack())
+          r.last_timing_rx_s =
+              std::min(r.last_timing_rx_s, tracker.tracker(a).estimate().window_start_rx_s);
+        if (!out && !paths[a].empty() && paths[a].front().order == 0)
+          r.tracked[s] += matches(tracker.estimate(a), paths[a].front(), synth.clock().errorAt(t),
+                                  bs, layout, a, 0.0);
+      }
+    }
+    return r;
+  };
+  const Run on = run(true);
+  const Run off = run(false);
+  int before = 0, on_after = 0, off_after = 0;
+  for (int s = 10; s < kOutBegin; ++s) before += on.tracked[s] > 0;
+  for (int s = kSteps - 20; s < kSteps; ++s) {
+    on_after += on.tracked[s] > 0;
+    off_after += off.tracked[s] > 0;
+  }
+  EXPECT_EQ(before, kOutBegin - 10);
+  EXPECT_EQ(on_after, 20);
+  EXPECT_EQ(off_after, 0);
+  // The first search after the outage starts 256 ns before the earliest window of the arrays
+  // that held the track at the outage's onset.
+  EXPECT_DOUBLE_EQ(on.search_start_rx_s, on.last_timing_rx_s - 256e-9);
+  EXPECT_TRUE(std::isnan(off.search_start_rx_s));
+  ChannelTrackerOptions bad;
+  bad.reacquisition_search_back_s = -1e-9;
+  std::string why;
+  EXPECT_FALSE(bad.IsValid(&why));
+  EXPECT_NE(why.find("reacquisition_search_back_s"), std::string::npos) << why;
 }
 
 TEST(ChannelTrackerTest, ResultsDoNotDependOnTheThreadCount) {
