@@ -7,6 +7,7 @@
 
 #include "cosim/config/EgoRoute.h"
 #include "cosim/config/SeedSequence.h"
+#include "cosim/sumo/InitialPlacement.h"
 #include "cosim/sumo/SumoFrame.h"
 #include "tracker/common/Stopwatch.h"
 
@@ -194,21 +195,10 @@ void CoSimulation::placeInitialTraffic() {
   // Each lane starts filled at the configured density, vehicles at jittered even spacing with a
   // free stretch around the ego's start on its lane, all at their lane's speed.
   const TrafficOptions& t = config_.traffic;
-  std::uniform_real_distribution<double> jitter(-0.25, 0.25);
   for (const LaneInfo& lane : lanes_) {
     if (!own_lane_[lane.index]) continue;
-    const int n =
-        static_cast<int>(std::floor(t.density_veh_per_km_per_lane * lane.length_m / 1000.0));
-    if (n <= 0) continue;
-    const double spacing = lane.length_m / n;
-    double previous_front = -1e9;
-    for (int k = 0; k < n; ++k) {
-      const std::string type = drawType();
+    placeInitialVehicles(lane, t, &traffic_rng_, [&](const std::string& type, double front) {
       const double length = type == "truck" ? t.truck_length_m : t.car_length_m;
-      // Jittered, but never closer to the vehicle behind than its minGap plus a metre.
-      const double front = std::max((k + 0.5 + jitter(traffic_rng_)) * spacing,
-                                    previous_front + length + t.min_gap_m + 1.0);
-      if (front < length || front > lane.length_m) continue;
       if (lane.index == config_.ego.lane) {
         // Keep the stretch the ego will be inserted into free at insertion time (the traffic
         // moves on at the lane speed during the warm-up).
@@ -217,12 +207,12 @@ void CoSimulation::placeInitialTraffic() {
             SumoFrame::frontBumperLanePosition(start_s_m_, config_.ego.length_m) - shift_m;
         if (front > ego_front - config_.ego.length_m - t.ego_clearance_m &&
             front - length < ego_front + t.ego_clearance_m)
-          continue;
+          return false;
       }
       backend_->addVehicle("bg" + std::to_string(next_vehicle_++), kRouteId, type, lane.index,
                            front, -1.0);
-      previous_front = front;
-    }
+      return true;
+    });
   }
   std::exponential_distribution<double> unit_exp(1.0);
   next_inflow_s_.clear();
@@ -277,8 +267,7 @@ void CoSimulation::requestRandomLaneChanges() {
 }
 
 std::string CoSimulation::drawType() {
-  std::uniform_real_distribution<double> u(0.0, 1.0);
-  return u(traffic_rng_) < config_.traffic.truck_share ? "truck" : "car";
+  return drawVehicleType(config_.traffic, &traffic_rng_);
 }
 
 void CoSimulation::readTraffic() {

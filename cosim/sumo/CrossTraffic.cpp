@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "cosim/config/ConfigSchema.h"
+#include "cosim/sumo/InitialPlacement.h"
 #include "cosim/sumo/NetFile.h"
 
 namespace canyon::cosim {
@@ -106,8 +107,7 @@ bool CrossTraffic::owns(const std::string& vehicle_id) {
 }
 
 std::string CrossTraffic::drawType() {
-  std::uniform_real_distribution<double> u(0.0, 1.0);
-  return u(rng_) < options_.truck_share ? "truck" : "car";
+  return drawVehicleType(options_, &rng_);
 }
 
 void CrossTraffic::addVehicle(TrafficBackend* backend, const Entry& entry, const std::string& type,
@@ -136,25 +136,16 @@ void CrossTraffic::start(TrafficBackend* backend, const std::string& net_file,
       entry->routes.push_back(static_cast<int>(r));
     }
   }
-  // Each entry lane starts filled at the density, at jittered even spacing (as the ego route's
-  // traffic, CoSimulation::placeInitialTraffic), and its first arrival is drawn.
+  // Each entry lane starts filled at the density, at jittered even spacing (InitialPlacement.h,
+  // as the ego route's traffic), and its first arrival is drawn.
   const double density_per_m = options_.density_veh_per_km_per_lane / 1000.0;
-  std::uniform_real_distribution<double> jitter(-0.25, 0.25);
   std::exponential_distribution<double> unit_exp(1.0);
   for (Entry& entry : entries_) {
     const LaneInfo& lane = entry.lane;
-    const int n = static_cast<int>(std::floor(density_per_m * lane.length_m));
-    const double spacing = n > 0 ? lane.length_m / n : 0.0;
-    double previous_front = -1e9;
-    for (int k = 0; k < n; ++k) {
-      const std::string type = drawType();
-      const double length = type == "truck" ? options_.truck_length_m : options_.car_length_m;
-      const double front = std::max((k + 0.5 + jitter(rng_)) * spacing,
-                                    previous_front + length + options_.min_gap_m + 1.0);
-      if (front < length || front > lane.length_m) continue;
+    placeInitialVehicles(lane, options_, &rng_, [&](const std::string& type, double front) {
       addVehicle(backend, entry, type, front);
-      previous_front = front;
-    }
+      return true;
+    });
     const double rate_per_s = density_per_m * lane.max_speed_mps;
     entry.next_inflow_s =
         backend->time_s() + (rate_per_s > 0 ? unit_exp(rng_) / rate_per_s : 1e300);
