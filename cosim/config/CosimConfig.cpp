@@ -187,6 +187,9 @@ ConfigSchema makeConfigSchema(CosimConfig* c) {
                       "x of the ego's centre at the first step [m]: ego.start_s_m's alias on a "
                       "straight single-edge road along +x");
   s.addDouble("ego.speed_kmh", &c->ego.speed_kmh, "ego desired speed [km/h]", R{1, 200});
+  s.addBool("ego.obey_signals", &c->ego.obey_signals,
+            "the ego stops at the net's red lights (and yellow ones it can stop before); false: "
+            "drives through them");
   s.addDouble("ego.length_m", &c->ego.length_m, "ego length [m]", R{1, 30});
   s.addDouble("ego.width_m", &c->ego.width_m, "ego width [m]", R{0.5, 5});
   s.addDouble("ego.height_m", &c->ego.height_m, "ego height [m]", R{0.5, 5});

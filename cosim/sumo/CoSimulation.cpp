@@ -22,6 +22,25 @@ constexpr double kLeaderLookAhead_m = 150.0;
 // vehicle then keeps the new lane [s].
 constexpr double kLaneChangeHold_s = 5.0;
 
+// Stop lines are approached to this gap, m.
+constexpr double kStopLineGap_m = 1.0;
+
+// A driver's rule at a signal: stop at red (and red-yellow); at yellow only when the stop line is
+// farther than the braking distance at `decel_mps2`; go on at green and at unsignalled links.
+bool mustStopAt(const SignalAhead& signal, double speed_mps, double decel_mps2) {
+  switch (signal.state) {
+    case 'r':
+    case 'R':
+    case 'u':
+      return true;
+    case 'y':
+    case 'Y':
+      return signal.distance_m > speed_mps * speed_mps / (2.0 * decel_mps2);
+    default:
+      return false;
+  }
+}
+
 bool contains(const std::vector<std::string>& ids, const std::string& id) {
   return std::find(ids.begin(), ids.end(), id) != ids.end();
 }
@@ -289,6 +308,13 @@ double CoSimulation::nextEgoSpeed() {
   const LeaderInfo leader = backend_->leader(kEgoId, kLeaderLookAhead_m);
   if (leader.exists)
     target = std::min(target, backend_->followSpeed(kEgoId, ego_speed_mps_, leader));
+  if (config_.ego.obey_signals) {
+    const SignalAhead signal = backend_->nextSignal(kEgoId, kLeaderLookAhead_m);
+    if (signal.exists && mustStopAt(signal, ego_speed_mps_, config_.ego.decel_mps2))
+      target =
+          std::min(target, backend_->stopSpeed(kEgoId, ego_speed_mps_,
+                                               std::max(0.0, signal.distance_m - kStopLineGap_m)));
+  }
   const double dt = config_.run.dt_s;
   return std::clamp(target, std::max(0.0, ego_speed_mps_ - config_.ego.decel_mps2 * dt),
                     ego_speed_mps_ + config_.ego.accel_mps2 * dt);

@@ -238,6 +238,20 @@ class CANYON_SUMO_CLASS final : public TrafficBackend {
   double allowedSpeed(const std::string& id) override {
     return sumo::Vehicle::getAllowedSpeed(id);
   }
+  SignalAhead nextSignal(const std::string& id, double look_ahead_m) override {
+    SignalAhead s;
+    for (const auto& tls : sumo::Vehicle::getNextTLS(id)) {
+      if (tls.dist > look_ahead_m) break;  // in driving order
+      s.exists = true;
+      s.distance_m = tls.dist;
+      s.state = tls.state;
+      break;
+    }
+    return s;
+  }
+  double stopSpeed(const std::string& id, double speed_mps, double gap_m) override {
+    return sumo::Vehicle::getStopSpeed(id, speed_mps, gap_m);
+  }
   void changeLane(const std::string& id, int lane, double duration_s) override {
     sumo::Vehicle::changeLane(id, lane, duration_s);
   }

@@ -61,6 +61,13 @@ struct LeaderInfo {
   std::string id;
 };
 
+/// The next traffic signal on a vehicle's route (TraCI getNextTLS).
+struct SignalAhead {
+  bool exists = false;
+  double distance_m = 0.0;  ///< to the stop line
+  char state = 'G';         ///< SUMO's link state: 'G'/'g' green, 'y'/'Y' yellow, 'r'/'R' red, ...
+};
+
 class TrafficBackend {
  public:
   virtual ~TrafficBackend() = default;
@@ -96,6 +103,10 @@ class TrafficBackend {
   /// SUMO's car-following model: the safe speed behind a leader.
   virtual double followSpeed(const std::string& id, double speed_mps, const LeaderInfo& leader) = 0;
   virtual double allowedSpeed(const std::string& id) = 0;
+  /// The vehicle's next traffic signal along its route within `look_ahead_m`.
+  virtual SignalAhead nextSignal(const std::string& id, double look_ahead_m) = 0;
+  /// SUMO's car-following model: the speed that stops the vehicle within `gap_m`.
+  virtual double stopSpeed(const std::string& id, double speed_mps, double gap_m) = 0;
   /// Asks the vehicle to change to lane `lane` and keep it for `duration_s` (TraCI changeLane;
   /// SUMO performs it when the gaps allow).
   virtual void changeLane(const std::string& id, int lane, double duration_s) = 0;

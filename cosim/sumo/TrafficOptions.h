@@ -64,6 +64,9 @@ struct EgoOptions {
   double speed_kmh = 60.0;  ///< the ego's desired speed (SUMO car following may slow it)
   double length_m = 5.0, width_m = 2.0, height_m = 1.6;  ///< ego body (a TR 37.885 car)
   double accel_mps2 = 2.6, decel_mps2 = 4.5;  ///< longitudinal limits for the ego's speed
+  /// Stop at the net's red lights, and at yellow ones while the stop line is still farther
+  /// than the braking distance at decel_mps2 (SUMO's stop speed); false: drive through them.
+  bool obey_signals = true;
   bool IsValid(std::string* why) const;
 };
 
