@@ -31,6 +31,15 @@ function(canyon_module_tests module)
   endforeach()
 endfunction()
 
+# GCC 12's flow analysis under -fsanitize=address reports -Wmaybe-uninitialized inside
+# libstdc++'s <regex> (std::function moved into its automaton's states): a false positive in the
+# library's code, in the only sources that include <regex>. A warning there, not an error.
+if(CANYON_SANITIZE AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  set_source_files_properties(cosim/Provenance_test.cpp cosim/Provenance_integration_test.cpp
+                              cosim/Concurrency_integration_test.cpp
+                              PROPERTIES COMPILE_OPTIONS -Wno-error=maybe-uninitialized)
+endif()
+
 canyon_module_tests(driver_model canyon_driver_model)
 canyon_module_tests(channel/raytrace canyon_channel)
 canyon_module_tests(channel/sources canyon_channel)
